@@ -1,0 +1,48 @@
+"""Core data model: conventions, quaternions, skeletons and FK, motions, characters (numpy only)."""
+
+from . import quat
+from .character import Character, SkinnedMesh
+from .conventions import (
+    DEFAULT_FPS,
+    END_EFFECTORS,
+    LIMB_SEGMENTS,
+    N_PERFORMER_JOINTS,
+    PERFORMER_INDEX,
+    PERFORMER_JOINTS,
+    PERFORMER_PARENTS,
+    REFERENCE_HEIGHT_M,
+)
+from .errors import InputError
+from .motion import (
+    CharacterMotion,
+    DofTable,
+    PerformerMotion,
+    SkeletalAnimation,
+    dofs_from_local,
+    local_from_dofs,
+)
+from .skeleton import Skeleton, forward_kinematics, global_matrices
+
+__all__ = [
+    "DEFAULT_FPS",
+    "END_EFFECTORS",
+    "LIMB_SEGMENTS",
+    "N_PERFORMER_JOINTS",
+    "PERFORMER_INDEX",
+    "PERFORMER_JOINTS",
+    "PERFORMER_PARENTS",
+    "REFERENCE_HEIGHT_M",
+    "Character",
+    "CharacterMotion",
+    "DofTable",
+    "InputError",
+    "PerformerMotion",
+    "SkeletalAnimation",
+    "Skeleton",
+    "SkinnedMesh",
+    "dofs_from_local",
+    "forward_kinematics",
+    "global_matrices",
+    "local_from_dofs",
+    "quat",
+]
