@@ -1,0 +1,43 @@
+# Two set-up commands for a fresh machine (see README.md):
+#   make demo   create .venv, install, run the main job on the embedded demo creature and performer
+#   make test   create .venv, install, install the test tools, run the whole test suite
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.installed-stamp
+OUT    ?= out/demo
+
+.PHONY: demo test install test-tools lint clean
+
+install: $(STAMP)
+
+$(STAMP): pyproject.toml
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e '.[dev]'
+	touch $(STAMP)
+
+demo: $(STAMP)
+	$(BIN)/creature-puppet demo --out $(OUT)
+
+# Tools outside Python that the tests use to check what we write:
+# the Khronos glTF validator (npm, pinned in tools/package-lock.json) and Blender
+# (Debian's package, installed with apt-get when missing and run as root).
+tools/node_modules/.stamp: tools/package.json tools/package-lock.json
+	cd tools && npm ci --no-audit --no-fund --loglevel=error
+	touch $@
+
+test-tools: tools/node_modules/.stamp
+	@command -v blender >/dev/null 2>&1 || { \
+	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
+	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq blender >/dev/null; \
+	  else echo "make test needs Blender (Debian: apt-get install blender) for the export import test" >&2; exit 1; fi; }
+
+test: $(STAMP) test-tools
+	$(BIN)/python -m pytest
+
+lint: $(STAMP)
+	$(BIN)/ruff check src tests
+
+clean:
+	rm -rf $(VENV) out tools/node_modules .pytest_cache
