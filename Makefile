@@ -30,7 +30,7 @@ tools/node_modules/.stamp: tools/package.json tools/package-lock.json
 test-tools: tools/node_modules/.stamp
 	@command -v blender >/dev/null 2>&1 || { \
 	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
-	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq blender >/dev/null; \
+	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq blender python3-numpy >/dev/null; \
 	  else echo "make test needs Blender (Debian: apt-get install blender) for the export import test" >&2; exit 1; fi; }
 
 test: $(STAMP) test-tools
