@@ -1,0 +1,284 @@
+"""Performer pose features (thesis Table 3.1), heading-normalised and vectorised over frames.
+
+For every one of the 15 markers the base block has 38 columns:
+
+==================  ====  =====================================================
+family              size  meaning
+==================  ====  =====================================================
+``pos``             3     position: horizontal part from the stage origin, height absolute
+``root_pos``        3     position relative to the root (torso)
+``root_dist``       1     distance from the root
+``disp_parent``     3     displacement from the parent joint
+``height``          1     height above the ground
+``angle``           1     joint angle at the parent (between the parent's two bones)
+``disp_<ee>``       3 x5  displacement from each of the 5 end effectors
+``dist_<ee>``       1 x5  distance from each end effector
+``vel``             3     velocity (backward difference, causal)
+``acc``             3     acceleration (backward difference, causal)
+==================  ====  =====================================================
+
+then the non-linear kernels: ``sq(.)`` and ``exp(.)`` of each base column (38 + 38), ``dot(a,b)``
+of each pair of the 10 vector families (45) and ``mul(a,b)`` of each pair of the 8 scalar
+families (28): 187 columns a marker, 2,805 in all.
+
+Vector features are expressed in the performer's facing frame (rotation about +Y by minus the
+heading), so turning the body does not change their meaning; the x axis of that frame is the
+performer's left, z forward, y up. Positions are scaled by ``REFERENCE_HEIGHT_M / height``
+before anything is computed, so performers of any size give the same features.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+from itertools import combinations
+
+import numpy as np
+
+from ..core import quat
+from ..core.conventions import (
+    END_EFFECTORS,
+    N_PERFORMER_JOINTS,
+    PERFORMER_INDEX,
+    PERFORMER_JOINTS,
+    PERFORMER_PARENTS,
+    REFERENCE_HEIGHT_M,
+)
+from ..core.motion import heading_from_positions
+
+#: The 10 three-component families, in column order.
+VECTOR_FAMILIES: tuple[str, ...] = (
+    "pos",
+    "root_pos",
+    "disp_parent",
+    *(f"disp_{e}" for e in END_EFFECTORS),
+    "vel",
+    "acc",
+)
+#: The 8 scalar families, in column order.
+SCALAR_FAMILIES: tuple[str, ...] = ("root_dist", "height", "angle", *(f"dist_{e}" for e in END_EFFECTORS))
+#: Width of the base block of one marker.
+BASE_WIDTH = 3 * len(VECTOR_FAMILIES) + len(SCALAR_FAMILIES)
+#: ``exp`` kernels are taken of values clipped to this magnitude (accelerations reach tens of m/s^2).
+EXP_CLIP = 10.0
+
+_ROOT = PERFORMER_INDEX["torso"]
+_EE = np.array([PERFORMER_INDEX[e] for e in END_EFFECTORS])
+
+
+def _grandparents() -> np.ndarray:
+    gp = np.full(N_PERFORMER_JOINTS, -1)
+    for j, p in enumerate(PERFORMER_PARENTS):
+        if p >= 0:
+            gp[j] = PERFORMER_PARENTS[p]
+    return gp
+
+
+@dataclass(frozen=True)
+class PoseFeatureSpec:
+    """The declared layout of the pose feature matrix.
+
+    Attributes
+    ----------
+    markers : tuple of str — the markers whose features are built (default: all 15).
+    kernels : bool — add the non-linear kernels (sq, exp, dot, mul).
+    """
+
+    markers: tuple[str, ...] = PERFORMER_JOINTS
+    kernels: bool = True
+
+    @cached_property
+    def blocks(self) -> list[tuple[str, int]]:
+        """(family, width) of one marker's block, in column order."""
+        base = [(f, 3) for f in VECTOR_FAMILIES[:3]] + [("root_dist", 1)] + [("height", 1), ("angle", 1)]
+        base += [(f"disp_{e}", 3) for e in END_EFFECTORS] + [(f"dist_{e}", 1) for e in END_EFFECTORS]
+        base += [("vel", 3), ("acc", 3)]
+        assert sum(w for _, w in base) == BASE_WIDTH
+        if not self.kernels:
+            return base
+        return base + [("sq", BASE_WIDTH), ("exp", BASE_WIDTH), ("dot", 45), ("mul", 28)]
+
+    @property
+    def marker_width(self) -> int:
+        """Columns per marker: 38 without kernels, 187 with."""
+        return sum(w for _, w in self.blocks)
+
+    @property
+    def n_features(self) -> int:
+        """Total number of columns."""
+        return self.marker_width * len(self.markers)
+
+    @cached_property
+    def _base_names(self) -> list[str]:
+        out = []
+        for fam, w in PoseFeatureSpec(kernels=False).blocks:
+            out += [f"{fam}.{a}" for a in "xyz"] if w == 3 else [fam]
+        return out
+
+    @cached_property
+    def names(self) -> tuple[str, ...]:
+        """A stable name per column, e.g. ``l_hand.root_pos.y``, ``sq(l_hand.vel.x)``,
+        ``dot(l_hand.disp_parent,l_hand.vel)``."""
+        out: list[str] = []
+        for m in self.markers:
+            base = [f"{m}.{n}" for n in self._base_names]
+            out += base
+            if self.kernels:
+                out += [f"sq({n})" for n in base]
+                out += [f"exp({n})" for n in base]
+                out += [f"dot({m}.{a},{m}.{b})" for a, b in combinations(VECTOR_FAMILIES, 2)]
+                out += [f"mul({m}.{a},{m}.{b})" for a, b in combinations(SCALAR_FAMILIES, 2)]
+        assert len(out) == self.n_features
+        return tuple(out)
+
+    @cached_property
+    def directions(self) -> np.ndarray:
+        """Facing-frame unit axis of each column, shape (n_features, 3); zero rows for columns
+        without a direction (scalars and kernels)."""
+        d = np.zeros((self.n_features, 3))
+        eye = np.eye(3)
+        for k, name in enumerate(self.names):
+            if "(" not in name and name[-2:] in (".x", ".y", ".z"):
+                d[k] = eye["xyz".index(name[-1])]
+        return d
+
+    @cached_property
+    def marker_of(self) -> np.ndarray:
+        """Performer joint index of each column, shape (n_features,)."""
+        return np.repeat([PERFORMER_INDEX[m] for m in self.markers], self.marker_width)
+
+    def columns_of(self, markers: list[str] | tuple[str, ...]) -> np.ndarray:
+        """Column indices belonging to the given markers."""
+        want = {PERFORMER_INDEX[m] for m in markers}
+        return np.flatnonzero(np.isin(self.marker_of, list(want)))
+
+
+def facing_frame(positions: np.ndarray) -> np.ndarray:
+    """Rotations (n_frames, 4) that take world vectors into the performer's facing frame."""
+    return quat.from_yaw(-heading_from_positions(positions))
+
+
+def base_features(positions: np.ndarray, fps: float, *, ground_height: float = 0.0,
+                  origin: np.ndarray | None = None) -> np.ndarray:
+    """The 38 base features of every marker.
+
+    Parameters
+    ----------
+    positions : ndarray of shape (n_frames, 15, 3) — already height-normalised, metres.
+    fps : frames per second (velocities are per second).
+    ground_height : height of the floor.
+    origin : ndarray of shape (3,), the stage origin for ``pos`` (default: the root's first
+        position on the floor).
+
+    Returns
+    -------
+    ndarray of shape (n_frames, 15, 38)
+    """
+    p = np.asarray(positions, dtype=float)
+    n = p.shape[0]
+    to_local = facing_frame(p)[:, None, :]  # (n, 1, 4)
+    if origin is None:
+        origin = np.array([p[0, _ROOT, 0], ground_height, p[0, _ROOT, 2]])
+    parents = np.where(PERFORMER_PARENTS < 0, _ROOT, PERFORMER_PARENTS)
+
+    pos_rel = p - origin
+    pos = quat.rotate(to_local, pos_rel)
+    pos[..., 1] = p[..., 1] - ground_height
+    root_vec = p - p[:, _ROOT : _ROOT + 1]
+    root_pos = quat.rotate(to_local, root_vec)
+    root_dist = np.linalg.norm(root_vec, axis=-1)
+    disp_parent = quat.rotate(to_local, p - p[:, parents])
+    height = p[..., 1] - ground_height
+    # joint angle at the parent: between the bone parent->joint and parent->grandparent
+    gp = _grandparents()
+    bone = p - p[:, parents]
+    up_ref = np.broadcast_to(np.array([0.0, 1.0, 0.0]), bone.shape)
+    other = np.where((gp >= 0)[None, :, None], p[:, np.maximum(gp, 0)] - p[:, parents], up_ref)
+    # the root (and its children, whose parent has no parent) measure against the vertical
+    cos = np.sum(bone * other, -1) / np.maximum(np.linalg.norm(bone, axis=-1) * np.linalg.norm(other, axis=-1), 1e-9)
+    root_bone = p[:, PERFORMER_INDEX["neck"]] - p[:, _ROOT]
+    cos[:, _ROOT] = root_bone[:, 1] / np.maximum(np.linalg.norm(root_bone, axis=-1), 1e-9)
+    angle = np.arccos(np.clip(cos, -1.0, 1.0))
+    ee_vec = p[:, :, None, :] - p[:, None, _EE, :]  # (n, 15, 5, 3)
+    disp_ee = quat.rotate(to_local[:, :, None, :], ee_vec)
+    dist_ee = np.linalg.norm(ee_vec, axis=-1)
+    vel_w = np.zeros_like(p)
+    if n > 1:
+        vel_w[1:] = (p[1:] - p[:-1]) * fps
+        vel_w[0] = vel_w[1]
+    acc_w = np.zeros_like(p)
+    if n > 2:
+        acc_w[1:] = (vel_w[1:] - vel_w[:-1]) * fps
+        acc_w[:2] = acc_w[2]
+    vel = quat.rotate(to_local, vel_w)
+    acc = quat.rotate(to_local, acc_w)
+    cols = [pos, root_pos, disp_parent, root_dist[..., None], height[..., None], angle[..., None],
+            disp_ee.reshape(n, N_PERFORMER_JOINTS, 15), dist_ee, vel, acc]
+    out = np.concatenate(cols, axis=-1)
+    assert out.shape[-1] == BASE_WIDTH
+    return out
+
+
+def _vector_slices() -> list[slice]:
+    starts = [0, 3, 6] + [12 + 3 * k for k in range(5)] + [32, 35]
+    return [slice(s, s + 3) for s in starts]
+
+
+_SCALAR_COLS = np.array([9, 10, 11, 27, 28, 29, 30, 31])
+
+
+def pose_features(
+    positions: np.ndarray,
+    fps: float,
+    spec: PoseFeatureSpec | None = None,
+    *,
+    height_m: float | None = None,
+    ground_height: float = 0.0,
+) -> np.ndarray:
+    """The pose feature matrix of SPEC/Table 3.1.
+
+    Parameters
+    ----------
+    positions : ndarray of shape (n_frames, 15, 3), metres, Y up, grounded.
+    fps : frames per second.
+    spec : the layout (default: all markers with kernels).
+    height_m : the performer's standing height (head joint over the feet, see
+        :func:`creature_puppet.core.motion.standing_height`); positions are scaled by
+        ``REFERENCE_HEIGHT_M * STANDING_RATIO / height_m``. Default: no scaling.
+
+    Returns
+    -------
+    ndarray of shape (n_frames, spec.n_features), float64, columns named by ``spec.names``.
+    """
+    spec = spec or PoseFeatureSpec()
+    p = np.asarray(positions, dtype=float)
+    if p.ndim != 3 or p.shape[1:] != (N_PERFORMER_JOINTS, 3):
+        raise ValueError(f"positions: expected shape (n_frames, 15, 3), got {p.shape}")
+    if height_m is not None:
+        s = reference_scale(height_m)
+        p = p * s
+        ground_height = ground_height * s
+    base = base_features(p, fps, ground_height=ground_height)
+    sel = [PERFORMER_INDEX[m] for m in spec.markers]
+    base = base[:, sel]
+    if not spec.kernels:
+        return base.reshape(p.shape[0], -1)
+    vec = [base[..., s] for s in _vector_slices()]
+    dots = np.stack([np.sum(a * b, axis=-1) for a, b in combinations(vec, 2)], axis=-1)
+    sc = base[..., _SCALAR_COLS]
+    muls = np.stack([sc[..., a] * sc[..., b] for a, b in combinations(range(8), 2)], axis=-1)
+    out = np.concatenate([base, base**2, np.exp(np.clip(base, -EXP_CLIP, EXP_CLIP)), dots, muls], axis=-1)
+    return out.reshape(p.shape[0], -1)
+
+
+#: Head-joint height over the foot joints of a standing person of REFERENCE_HEIGHT_M stature
+#: (the head joint is below the top of the head, the foot joints above the soles).
+STANDING_RATIO = 0.87
+
+
+def reference_scale(height_m: float) -> float:
+    """Factor that brings a performer whose head joint stands ``height_m`` above the foot
+    joints to the reference stature (``REFERENCE_HEIGHT_M``)."""
+    if not height_m > 0:
+        raise ValueError(f"height_m must be positive, got {height_m}")
+    return REFERENCE_HEIGHT_M * STANDING_RATIO / height_m
