@@ -6,6 +6,7 @@ import pytest
 from creature_puppet.core import quat
 from creature_puppet.core.conventions import PERFORMER_INDEX
 from creature_puppet.features import PoseFeatureSpec, pose_features
+from creature_puppet.features.pose import TIME_SCALE_S
 from creature_puppet.io.performer import read_performer
 
 
@@ -55,7 +56,7 @@ def test_known_answers_on_a_translating_pose(kinect):
     X = pose_features(p, 30.0, PoseFeatureSpec(kernels=False))
     spec = PoseFeatureSpec(kernels=False)
     col = {n: k for k, n in enumerate(spec.names)}
-    assert np.allclose(X[:, col["l_hand.vel.z"]], 1.5)
+    assert np.allclose(X[:, col["l_hand.vel.z"]], 1.5 * TIME_SCALE_S)
     assert np.allclose(X[:, col["l_hand.vel.x"]], 0.0, atol=1e-9)
     assert np.allclose(X[:, col["l_hand.acc.z"]], 0.0, atol=1e-9)
     assert np.allclose(X[:, col["head.height"]], p[:, PERFORMER_INDEX["head"], 1])

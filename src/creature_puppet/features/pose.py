@@ -13,13 +13,18 @@ family              size  meaning
 ``angle``           1     joint angle at the parent (between the parent's two bones)
 ``disp_<ee>``       3 x5  displacement from each of the 5 end effectors
 ``dist_<ee>``       1 x5  distance from each end effector
-``vel``             3     velocity (backward difference, causal)
-``acc``             3     acceleration (backward difference, causal)
+``vel``             3     velocity x TIME_SCALE_S (backward difference, causal), metres
+``acc``             3     acceleration x TIME_SCALE_S^2 (backward differences), metres
 ==================  ====  =====================================================
 
 then the non-linear kernels: ``sq(.)`` and ``exp(.)`` of each base column (38 + 38), ``dot(a,b)``
 of each pair of the 10 vector families (45) and ``mul(a,b)`` of each pair of the 8 scalar
 families (28): 187 columns a marker, 2,805 in all.
+
+Velocity and acceleration are multiplied by ``TIME_SCALE_S`` (0.1 s) and its square, so that
+every base feature is a length (or an angle) of comparable size: the feature mapping's E_SD term
+(``exp(-sigma)``) compares standard deviations across features, and in raw m/s and m/s^2
+accelerations would win it whatever they mean.
 
 Vector features are expressed in the performer's facing frame (rotation about +Y by minus the
 heading), so turning the body does not change their meaning; the x axis of that frame is the
@@ -59,7 +64,9 @@ VECTOR_FAMILIES: tuple[str, ...] = (
 SCALAR_FAMILIES: tuple[str, ...] = ("root_dist", "height", "angle", *(f"dist_{e}" for e in END_EFFECTORS))
 #: Width of the base block of one marker.
 BASE_WIDTH = 3 * len(VECTOR_FAMILIES) + len(SCALAR_FAMILIES)
-#: ``exp`` kernels are taken of values clipped to this magnitude (accelerations reach tens of m/s^2).
+#: Velocities are multiplied by this time (seconds) and accelerations by its square.
+TIME_SCALE_S = 0.1
+#: ``exp`` kernels are taken of values clipped to this magnitude (a safeguard: scaled base features stay far below it).
 EXP_CLIP = 10.0
 
 _ROOT = PERFORMER_INDEX["torso"]
@@ -165,7 +172,7 @@ def base_features(positions: np.ndarray, fps: float, *, ground_height: float = 0
     Parameters
     ----------
     positions : ndarray of shape (n_frames, 15, 3) — already height-normalised, metres.
-    fps : frames per second (velocities are per second).
+    fps : frames per second.
     ground_height : height of the floor.
     origin : ndarray of shape (3,), the stage origin for ``pos`` (default: the root's first
         position on the floor).
@@ -210,8 +217,8 @@ def base_features(positions: np.ndarray, fps: float, *, ground_height: float = 0
     if n > 2:
         acc_w[1:] = (vel_w[1:] - vel_w[:-1]) * fps
         acc_w[:2] = acc_w[2]
-    vel = quat.rotate(to_local, vel_w)
-    acc = quat.rotate(to_local, acc_w)
+    vel = quat.rotate(to_local, vel_w) * TIME_SCALE_S
+    acc = quat.rotate(to_local, acc_w) * TIME_SCALE_S**2
     cols = [pos, root_pos, disp_parent, root_dist[..., None], height[..., None], angle[..., None],
             disp_ee.reshape(n, N_PERFORMER_JOINTS, 15), dist_ee, vel, acc]
     out = np.concatenate(cols, axis=-1)

@@ -1,0 +1,278 @@
+"""The puppet spec: what a designer writes for one character, as frozen dataclasses read from TOML.
+
+A spec names the character file, tags each of its joints (or a glob of joints) with the
+semantically closest performer markers, pairs each cyclic animation of the character with a
+performer clip of the same meaning, says where the ranges of motion come from, and sets the
+parameters of the design phase. Example (``examples/fox.toml``)::
+
+    [character]
+    file = "characters/Fox.glb"
+
+    [range_of_motion]
+    character_animations = []          # [] = all animations, plus the margin
+    margin = 0.1
+    performer = ["human/bandai/dataset-2_raise-up-both-hands_normal_001.bvh"]
+
+    [[cyclic]]
+    name = "walk"
+    animation = "Walk"
+    performer = "human/cmu/cmu_07_06_walk.bvh"
+    frames = [6, 202]                  # optional [start, stop) in the clip's own frames
+
+    [tags]
+    "b_LeftUpperArm_*" = ["l_hand", "l_elbow"]
+    "b_Head_*" = ["head"]
+
+    [non_cyclic]
+    performer = ["human/bandai/dataset-2_wave-both-hands_normal_001.bvh"]
+
+    [parameters]
+    fps = 30.0
+
+File paths are relative to the data root (``--data-root``, default ``../shared/data``) unless
+absolute; ``demo:NAME`` names the embedded procedural assets (``demo:creature``,
+``demo:walk``, ``demo:run``, ...).
+"""
+
+from __future__ import annotations
+
+import fnmatch
+import tomllib
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+from typing import Any
+
+from .core.conventions import DEFAULT_FPS, PERFORMER_JOINTS
+from .core.errors import InputError
+
+
+@dataclass(frozen=True)
+class MappingWeights:
+    """Weights of the four error terms of candidate selection (SPEC section 1)."""
+
+    mm: float = 10.0
+    """min/max/mean matching"""
+    ao: float = 2.5
+    """absolute orientation"""
+    sd: float = 1.0
+    """standard deviation"""
+    st: float = 10.0
+    """smooth transitions"""
+
+
+@dataclass(frozen=True)
+class Parameters:
+    """Parameters of the design and puppetry phases; defaults are SPEC's."""
+
+    fps: float = DEFAULT_FPS
+    """internal frame rate, Hz"""
+    unit_frames: int = 10
+    """L: frames in a motion unit"""
+    phase_samples: int = 32
+    """K: samples per cycle when human and character cycles are phase-aligned"""
+    epsilon: float = 0.2
+    """candidates with E < (1 + epsilon) E_best are kept"""
+    max_candidates: int = 20
+    """cap on kept candidates per DOF (bounds the QP)"""
+    weights: MappingWeights = field(default_factory=MappingWeights)
+    alpha_mean: float = 1.0
+    """QP weight of the mean-pose pair"""
+    alpha_minmax: float = 0.3
+    """QP weight of the min and max pairs"""
+    alpha_cyclic: float = 0.05
+    """QP weight of each cyclic sample pair"""
+    mapper: str = "feature"
+    """``"feature"`` (the thesis's feature mapping) or ``"svr"`` (support-vector regression)"""
+    performer_range_percentile: float = 0.0
+    """performer feature ranges are taken between this percentile and 100 minus it (0: min and max, as the thesis; raise it for noisy sensors)"""
+
+
+@dataclass(frozen=True)
+class CyclicPair:
+    """A cyclic motion: a character animation and a performer clip of the same meaning."""
+
+    name: str
+    animation: str
+    performer: str
+    frames: tuple[int, int] | None = None
+
+
+@dataclass(frozen=True)
+class PuppetSpec:
+    """A designer's spec for one character (see the module docstring)."""
+
+    character: str
+    tags: dict[str, tuple[str, ...]]
+    cyclic: tuple[CyclicPair, ...]
+    performer_range: tuple[str, ...] = ()
+    character_range_animations: tuple[str, ...] = ()
+    range_margin: float = 0.1
+    non_cyclic: tuple[str, ...] = ()
+    parameters: Parameters = field(default_factory=Parameters)
+    name: str = ""
+    source: str = ""
+
+    def tags_for(self, joint_names: tuple[str, ...] | list[str]) -> dict[str, tuple[str, ...]]:
+        """Performer markers of every joint that a tag pattern matches (exact names first,
+        then globs in file order; the first matching pattern wins)."""
+        out: dict[str, tuple[str, ...]] = {}
+        for j in joint_names:
+            if j in self.tags:
+                out[j] = self.tags[j]
+                continue
+            for pattern, markers in self.tags.items():
+                if fnmatch.fnmatchcase(j, pattern):
+                    out[j] = markers
+                    break
+        return out
+
+
+def _require(table: dict, key: str, kind: type | tuple, path: Path, where: str) -> Any:
+    if key not in table:
+        raise InputError("missing", path, field=f"{where}{key}")
+    value = table[key]
+    if not isinstance(value, kind):
+        names = kind.__name__ if isinstance(kind, type) else " or ".join(k.__name__ for k in kind)
+        raise InputError(f"must be a {names}, got {type(value).__name__}", path, field=f"{where}{key}")
+    return value
+
+
+def _str_list(value: Any, path: Path, key: str) -> tuple[str, ...]:
+    if isinstance(value, str):
+        return (value,)
+    if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
+        raise InputError("must be a list of strings", path, field=key)
+    return tuple(value)
+
+
+def _check_unknown(table: dict, allowed: set[str], path: Path, where: str) -> None:
+    unknown = sorted(set(table) - allowed)
+    if unknown:
+        raise InputError(f"unknown key (known: {', '.join(sorted(allowed))})", path, field=f"{where}{unknown[0]}")
+
+
+def _parameters(table: dict, path: Path) -> Parameters:
+    allowed = {f.name for f in fields(Parameters)}
+    _check_unknown(table, allowed, path, "parameters.")
+    kwargs: dict[str, Any] = {}
+    for f in fields(Parameters):
+        if f.name not in table:
+            continue
+        v = table[f.name]
+        key = f"parameters.{f.name}"
+        if f.name == "weights":
+            if not isinstance(v, dict):
+                raise InputError("must be a table {mm, ao, sd, st}", path, field=key)
+            _check_unknown(v, {"mm", "ao", "sd", "st"}, path, key + ".")
+            for k, w in v.items():
+                if not isinstance(w, (int, float)) or w < 0:
+                    raise InputError("must be a non-negative number", path, field=f"{key}.{k}")
+            kwargs["weights"] = MappingWeights(**{k: float(w) for k, w in v.items()})
+        elif f.name == "mapper":
+            if v not in ("feature", "svr"):
+                raise InputError(f"must be \"feature\" or \"svr\", got {v!r}", path, field=key)
+            kwargs[f.name] = v
+        elif f.name in ("unit_frames", "phase_samples", "max_candidates"):
+            if not isinstance(v, int) or isinstance(v, bool) or v < 2:
+                raise InputError("must be an integer >= 2", path, field=key)
+            kwargs[f.name] = v
+        else:
+            if not isinstance(v, (int, float)) or isinstance(v, bool) or v < 0:
+                raise InputError("must be a non-negative number", path, field=key)
+            kwargs[f.name] = float(v)
+    if kwargs.get("fps", 1.0) <= 0:
+        raise InputError("must be positive", path, field="parameters.fps")
+    return Parameters(**kwargs)
+
+
+def parse_spec(doc: dict, path: str | Path = "<spec>") -> PuppetSpec:
+    """Validate a parsed TOML document into a :class:`PuppetSpec`; errors name the key."""
+    path = Path(path)
+    _check_unknown(doc, {"name", "character", "tags", "cyclic", "range_of_motion", "non_cyclic", "parameters"}, path, "")
+    ch = _require(doc, "character", dict, path, "")
+    _check_unknown(ch, {"file"}, path, "character.")
+    character = _require(ch, "file", str, path, "character.")
+
+    tags_doc = _require(doc, "tags", dict, path, "")
+    if not tags_doc:
+        raise InputError("needs at least one joint pattern", path, field="tags")
+    tags: dict[str, tuple[str, ...]] = {}
+    for pattern, markers in tags_doc.items():
+        ms = _str_list(markers, path, f"tags.{pattern}")
+        bad = [m for m in ms if m not in PERFORMER_JOINTS]
+        if bad:
+            raise InputError(
+                f"unknown performer marker {bad[0]!r} (markers: {', '.join(PERFORMER_JOINTS)})", path, field=f"tags.{pattern}"
+            )
+        if not ms:
+            raise InputError("needs at least one marker", path, field=f"tags.{pattern}")
+        tags[pattern] = ms
+
+    cyc_doc = _require(doc, "cyclic", list, path, "")
+    if not cyc_doc:
+        raise InputError("needs at least one [[cyclic]] motion", path, field="cyclic")
+    cyclic = []
+    for k, c in enumerate(cyc_doc):
+        where = f"cyclic[{k}]."
+        if not isinstance(c, dict):
+            raise InputError("must be a table", path, field=f"cyclic[{k}]")
+        _check_unknown(c, {"name", "animation", "performer", "frames"}, path, where)
+        name = _require(c, "name", str, path, where)
+        if name == "non_cyclic":
+            raise InputError("'non_cyclic' is the name of the background class", path, field=where + "name")
+        frames = None
+        if "frames" in c:
+            fr = c["frames"]
+            if not (isinstance(fr, list) and len(fr) == 2 and all(isinstance(x, int) for x in fr) and 0 <= fr[0] < fr[1]):
+                raise InputError("must be [start, stop] with 0 <= start < stop", path, field=where + "frames")
+            frames = (fr[0], fr[1])
+        cyclic.append(
+            CyclicPair(
+                name=name,
+                animation=_require(c, "animation", str, path, where),
+                performer=_require(c, "performer", str, path, where),
+                frames=frames,
+            )
+        )
+    names = [c.name for c in cyclic]
+    if len(set(names)) != len(names):
+        raise InputError(f"cyclic motion names must differ, got {names}", path, field="cyclic")
+
+    rom = doc.get("range_of_motion", {})
+    if not isinstance(rom, dict):
+        raise InputError("must be a table", path, field="range_of_motion")
+    _check_unknown(rom, {"character_animations", "margin", "performer"}, path, "range_of_motion.")
+    margin = rom.get("margin", 0.1)
+    if not isinstance(margin, (int, float)) or margin < 0:
+        raise InputError("must be a non-negative number", path, field="range_of_motion.margin")
+    non_cyclic_doc = doc.get("non_cyclic", {})
+    if not isinstance(non_cyclic_doc, dict):
+        raise InputError("must be a table", path, field="non_cyclic")
+    _check_unknown(non_cyclic_doc, {"performer"}, path, "non_cyclic.")
+    params = doc.get("parameters", {})
+    if not isinstance(params, dict):
+        raise InputError("must be a table", path, field="parameters")
+    return PuppetSpec(
+        name=str(doc.get("name", path.stem)),
+        character=character,
+        tags=tags,
+        cyclic=tuple(cyclic),
+        performer_range=_str_list(rom.get("performer", []), path, "range_of_motion.performer"),
+        character_range_animations=_str_list(rom.get("character_animations", []), path, "range_of_motion.character_animations"),
+        range_margin=float(margin),
+        non_cyclic=_str_list(non_cyclic_doc.get("performer", []), path, "non_cyclic.performer"),
+        parameters=_parameters(params, path),
+        source=str(path),
+    )
+
+
+def load_spec(path: str | Path) -> PuppetSpec:
+    """Read and validate a puppet spec TOML file."""
+    path = Path(path)
+    if not path.is_file():
+        raise InputError("no such file", path)
+    try:
+        doc = tomllib.loads(path.read_text(encoding="utf-8"))
+    except tomllib.TOMLDecodeError as e:
+        raise InputError(f"not valid TOML: {e}", path) from None
+    return parse_spec(doc, path)

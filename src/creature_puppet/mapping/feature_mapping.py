@@ -1,0 +1,300 @@
+"""The pose feature mapping ``y = A x + b`` of SPEC section 1 (thesis chapter 4, Seol et al. 2013).
+
+For each active character DOF ``y_i`` every feature ``x_j`` of its tagged markers is a candidate,
+scored by ``E = w_mm E_MM + w_ao E_AO + w_sd E_SD + w_st E_ST``. The candidates within
+``(1 + epsilon) E_best`` (at most ``max_candidates``) are combined with weights ``beta`` on the
+simplex found by a quadratic program over the design's data pairs (mean pose, min and max,
+cyclic samples). Everything here takes and returns arrays.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import quadprog
+import scipy.sparse as sp
+
+from ..config import Parameters
+
+
+@dataclass(frozen=True)
+class CyclePair:
+    """Phase-aligned samples of one cyclic motion.
+
+    Attributes
+    ----------
+    name : str
+    X : ndarray of shape (K, n_features) — performer features at phases 0..(K-1)/K.
+    Y : ndarray of shape (K, n_dofs) — character DOFs at the same phases.
+    """
+
+    name: str
+    X: np.ndarray
+    Y: np.ndarray
+
+
+@dataclass(frozen=True)
+class MappingInputs:
+    """Everything the design of the pose mapping needs, as arrays.
+
+    Attributes
+    ----------
+    X_range : ndarray of shape (n_samples, n_features) — performer features over its
+        range-of-motion clips.
+    y_min, y_max, y_mean : ndarray of shape (n_dofs,) — character DOF range and mean pose
+        (from the calisthenics or all animations).
+    lower, upper : ndarray of shape (n_dofs,) — clamp range (the range plus a margin).
+    active : ndarray of shape (n_dofs,), bool — DOFs to map; the others stay at ``y_mean``.
+    candidates : list of ndarray of int, length n_dofs — candidate feature columns per DOF.
+    feature_directions : ndarray of shape (n_features, 3) — facing-frame axis of each
+        feature column, zero rows for features without a direction.
+    dof_directions : ndarray of shape (n_dofs, 3) — world direction in which each DOF moves
+        its body part at rest (zero rows if unknown).
+    cycles : tuple of CyclePair
+    feature_names, dof_names : tuple of str
+    """
+
+    X_range: np.ndarray
+    y_min: np.ndarray
+    y_max: np.ndarray
+    y_mean: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
+    active: np.ndarray
+    candidates: list[np.ndarray]
+    feature_directions: np.ndarray
+    dof_directions: np.ndarray
+    cycles: tuple[CyclePair, ...] = ()
+    feature_names: tuple[str, ...] = ()
+    dof_names: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class DofDiagnostics:
+    """Why a DOF is mapped as it is (for ``explain-mapping``).
+
+    Attributes
+    ----------
+    features : ndarray of int — chosen feature columns.
+    sign : ndarray of int — +1 (x_l pairs with y_l) or -1 (x_l pairs with y_u).
+    a, b : ndarray — each candidate's line.
+    beta : ndarray — QP weights (sum 1).
+    e_mm, e_ao, e_sd, e_st, e_total : ndarray — the error terms of each chosen candidate.
+    n_candidates : int — how many candidates were scored.
+    cyclic : bool — whether the DOF moves in a cyclic animation (E_ST applies).
+    """
+
+    features: np.ndarray
+    sign: np.ndarray
+    a: np.ndarray
+    b: np.ndarray
+    beta: np.ndarray
+    e_mm: np.ndarray
+    e_ao: np.ndarray
+    e_sd: np.ndarray
+    e_st: np.ndarray
+    e_total: np.ndarray
+    n_candidates: int
+    cyclic: bool
+
+
+@dataclass(frozen=True, eq=False)
+class PoseMapping:
+    """A fitted linear pose mapping ``y = clip(A x + b, lower, upper)``.
+
+    Attributes
+    ----------
+    A : scipy.sparse.csr_matrix of shape (n_dofs, n_features)
+    b : ndarray of shape (n_dofs,)
+    lower, upper : ndarray of shape (n_dofs,)
+    diagnostics : dict of int -> DofDiagnostics, for every mapped DOF
+    """
+
+    A: sp.csr_matrix
+    b: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
+    diagnostics: dict[int, DofDiagnostics] = field(default_factory=dict)
+
+    @property
+    def n_dofs(self) -> int:
+        """Number of output DOFs."""
+        return self.A.shape[0]
+
+    @property
+    def used_features(self) -> np.ndarray:
+        """Sorted indices of the feature columns the mapping reads."""
+        return np.unique(self.A.indices)
+
+    def predict(self, X: np.ndarray) -> np.ndarray:
+        """Map features (n_frames, n_features) -> DOFs (n_frames, n_dofs), clamped to the ranges."""
+        X = np.asarray(X, dtype=float)
+        if X.ndim != 2 or X.shape[1] != self.A.shape[1]:
+            raise ValueError(f"X: expected shape (n_frames, {self.A.shape[1]}), got {X.shape}")
+        return np.clip(np.asarray(self.A @ X.T).T + self.b, self.lower, self.upper)
+
+
+def _line_fit(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Least-squares lines through the points (x[:, k], y[:, k]) for each column.
+
+    x, y : ndarray of shape (n_points, n_lines). Returns slope, intercept and the sum of
+    squared residuals, each of shape (n_lines,).
+    """
+    xm = x.mean(axis=0)
+    ym = y.mean(axis=0)
+    dx = x - xm
+    var = np.sum(dx * dx, axis=0)
+    safe = np.where(var > 1e-18, var, 1.0)
+    a = np.where(var > 1e-18, np.sum(dx * (y - ym), axis=0) / safe, 0.0)
+    b = ym - a * xm
+    res = np.sum((y - (a * x + b)) ** 2, axis=0)
+    return a, b, res
+
+
+def error_mm(x_lo: np.ndarray, x_hi: np.ndarray, x_mean: np.ndarray, y_lo: float, y_hi: float, y_mean: float,
+             sign: int = 1) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """E_MM of candidate features (arrays of shape (n,)): the line through (x_l, y_l), (x_u, y_u),
+    (x_mean, y_mean) — or, with ``sign=-1``, (x_l, y_u), (x_u, y_l) — and its squared residuals
+    divided by ``y_u - y_l``. Returns (E_MM, a, b)."""
+    xs = np.stack([x_lo, x_hi, x_mean])
+    ys = np.stack([np.full_like(x_lo, y_lo if sign > 0 else y_hi), np.full_like(x_lo, y_hi if sign > 0 else y_lo),
+                   np.full_like(x_lo, y_mean)])
+    a, b, res = _line_fit(xs, ys)
+    return res / max(y_hi - y_lo, 1e-12), a, b
+
+
+def error_ao(feature_directions: np.ndarray, dof_direction: np.ndarray) -> np.ndarray:
+    """E_AO = 1 - |x_hat . y_hat| for directional features, 0.5 for the others (or an unknown DOF
+    direction). feature_directions (n, 3), dof_direction (3,) -> (n,)."""
+    fd = np.asarray(feature_directions, dtype=float)
+    dd = np.asarray(dof_direction, dtype=float)
+    out = np.full(fd.shape[0], 0.5)
+    nd = np.linalg.norm(dd)
+    if nd < 1e-12:
+        return out
+    nf = np.linalg.norm(fd, axis=1)
+    has = nf > 1e-12
+    out[has] = 1.0 - np.abs(fd[has] @ dd) / (nf[has] * nd)
+    return out
+
+
+def error_sd(sigma: np.ndarray) -> np.ndarray:
+    """E_SD = exp(-sigma), sigma the feature's standard deviation over the range-of-motion data."""
+    return np.exp(-np.asarray(sigma, dtype=float))
+
+
+def error_st(x_cycle: np.ndarray, y_cycle: np.ndarray, a: np.ndarray, b: np.ndarray, y_lo: float, y_hi: float) -> np.ndarray:
+    """E_ST of candidates on one cycle: x_cycle (K, n), y_cycle (K,), the min/max lines (a, b) (n,).
+
+    The squared residuals of the min/max line plus those of a least-squares line fitted to the
+    cycle samples, divided by ``(y_u - y_l) K``.
+    """
+    K = x_cycle.shape[0]
+    yk = np.broadcast_to(np.asarray(y_cycle, dtype=float)[:, None], x_cycle.shape)
+    r_mm = np.sum((yk - (a * x_cycle + b)) ** 2, axis=0)
+    _, _, r_ls = _line_fit(x_cycle, yk)
+    return (r_mm + r_ls) / (max(y_hi - y_lo, 1e-12) * K)
+
+
+def solve_simplex_qp(F: np.ndarray, y: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """min_beta sum_k w_k (y_k - F[k] . beta)^2  s.t.  sum(beta) = 1, beta >= 0 (quadprog).
+
+    F : (n_pairs, n_candidates), y : (n_pairs,), w : (n_pairs,) -> beta (n_candidates,).
+    """
+    n = F.shape[1]
+    if n == 1:
+        return np.ones(1)
+    Fw = F * w[:, None]
+    G = F.T @ Fw
+    ridge = 1e-9 * max(np.trace(G) / n, 1e-12)
+    G = G + ridge * np.eye(n)
+    a = Fw.T @ y
+    C = np.hstack([np.ones((n, 1)), np.eye(n)])
+    bvec = np.concatenate([[1.0], np.zeros(n)])
+    try:
+        beta = quadprog.solve_qp(G, a, C, bvec, meq=1)[0]
+    except ValueError:
+        # degenerate (e.g. identical candidates): equal weights are as good as any
+        return np.full(n, 1.0 / n)
+    beta = np.clip(beta, 0.0, None)
+    return beta / beta.sum()
+
+
+def design_feature_mapping(inputs: MappingInputs, params: Parameters | None = None) -> PoseMapping:
+    """Score candidates, keep the best, solve the QP for each active DOF, assemble ``A`` and ``b``.
+
+    Returns
+    -------
+    PoseMapping with ``A`` of shape (n_dofs, n_features).
+    """
+    params = params or Parameters()
+    w = params.weights
+    X = np.asarray(inputs.X_range, dtype=float)
+    n_dofs = inputs.y_min.shape[0]
+    n_features = X.shape[1]
+    q = params.performer_range_percentile
+    x_lo_all = np.percentile(X, q, axis=0)
+    x_hi_all = np.percentile(X, 100 - q, axis=0)
+    x_mean_all = X.mean(axis=0)
+    sigma_all = X.std(axis=0)
+    rows, cols, vals = [], [], []
+    b_out = np.array(inputs.y_mean, dtype=float)
+    diags: dict[int, DofDiagnostics] = {}
+    for i in np.flatnonzero(inputs.active):
+        cand = np.asarray(inputs.candidates[i], dtype=np.int64)
+        span_x = x_hi_all[cand] - x_lo_all[cand]
+        cand = cand[span_x > 1e-9]
+        if cand.size == 0:
+            continue
+        y_lo, y_hi, y_mean = float(inputs.y_min[i]), float(inputs.y_max[i]), float(inputs.y_mean[i])
+        x_lo, x_hi, x_mean = x_lo_all[cand], x_hi_all[cand], x_mean_all[cand]
+        e_ao = error_ao(inputs.feature_directions[cand], inputs.dof_directions[i])
+        e_sd = error_sd(sigma_all[cand])
+        moving = [c for c in inputs.cycles if np.ptp(c.Y[:, i]) > 0.02 * max(y_hi - y_lo, 1e-12)]
+        best = None
+        for sign in (1, -1):
+            e_mm, a, b = error_mm(x_lo, x_hi, x_mean, y_lo, y_hi, y_mean, sign)
+            e_st = np.zeros_like(e_mm)
+            for c in moving:
+                e_st += error_st(c.X[:, cand], c.Y[:, i], a, b, y_lo, y_hi)
+            if moving:
+                e_st /= len(moving)
+            total = w.mm * e_mm + w.ao * e_ao + w.sd * e_sd + w.st * e_st
+            if best is None:
+                best = [total, np.full(cand.size, sign), a, b, e_mm, e_st]
+            else:
+                better = total < best[0]
+                for k, v in enumerate([total, np.full(cand.size, sign), a, b, e_mm, e_st]):
+                    best[k] = np.where(better, v, best[k])
+        total, sign_arr, a, b, e_mm, e_st = best
+        e_best = float(total.min())
+        keep = np.flatnonzero(total <= (1.0 + params.epsilon) * e_best + 1e-15)
+        keep = keep[np.argsort(total[keep])][: params.max_candidates]
+        # data pairs: mean (alpha 1), min and max (alpha 0.3), cyclic samples (alpha 0.05)
+        ka, kb = a[keep], b[keep]
+        kc = cand[keep]
+        x_for_lo = np.where(sign_arr[keep] > 0, x_lo[keep], x_hi[keep])
+        x_for_hi = np.where(sign_arr[keep] > 0, x_hi[keep], x_lo[keep])
+        F_rows = [ka * x_mean[keep] + kb, ka * x_for_lo + kb, ka * x_for_hi + kb]
+        targets = [y_mean, y_lo, y_hi]
+        weights = [params.alpha_mean, params.alpha_minmax, params.alpha_minmax]
+        for c in inputs.cycles:
+            F_rows.extend(list(ka * c.X[:, kc] + kb))
+            targets.extend(list(c.Y[:, i]))
+            weights.extend([params.alpha_cyclic] * c.X.shape[0])
+        beta = solve_simplex_qp(np.asarray(F_rows), np.asarray(targets), np.asarray(weights))
+        nz = beta > 1e-9
+        rows.extend([i] * int(nz.sum()))
+        cols.extend(kc[nz].tolist())
+        vals.extend((beta[nz] * ka[nz]).tolist())
+        b_out[i] = float(np.sum(beta * kb))
+        diags[int(i)] = DofDiagnostics(
+            features=kc, sign=sign_arr[keep].astype(int), a=ka, b=kb, beta=beta,
+            e_mm=e_mm[keep], e_ao=e_ao[keep], e_sd=e_sd[keep], e_st=e_st[keep], e_total=total[keep],
+            n_candidates=int(cand.size), cyclic=bool(moving),
+        )
+    A = sp.csr_matrix((vals, (rows, cols)), shape=(n_dofs, n_features))
+    A.sum_duplicates()
+    return PoseMapping(A=A, b=b_out, lower=np.asarray(inputs.lower, float), upper=np.asarray(inputs.upper, float),
+                       diagnostics=diags)
