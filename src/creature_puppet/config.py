@@ -16,8 +16,8 @@ parameters of the design phase. Example (``examples/fox.toml``)::
     [[cyclic]]
     name = "walk"
     animation = "Walk"
-    performer = "human/cmu/cmu_07_06_walk.bvh"
-    frames = [6, 202]                  # optional [start, stop) in the clip's own frames
+    performer = "human/cmu/cmu_07_06_walk.bvh"   # or a list; an entry may be a table
+                                                 # {file = "...", frames = [start, stop]}
 
     [tags]
     "b_LeftUpperArm_*" = ["l_hand", "l_elbow"]
@@ -88,13 +88,21 @@ class Parameters:
 
 
 @dataclass(frozen=True)
+class ClipRef:
+    """A performer clip named in a spec: a file (or ``demo:`` clip) and an optional frame range."""
+
+    file: str
+    frames: tuple[int, int] | None = None
+    """[start, stop) in the clip's own frames"""
+
+
+@dataclass(frozen=True)
 class CyclicPair:
-    """A cyclic motion: a character animation and a performer clip of the same meaning."""
+    """A cyclic motion: a character animation and one or more performer clips of the same meaning."""
 
     name: str
     animation: str
-    performer: str
-    frames: tuple[int, int] | None = None
+    performer: tuple[ClipRef, ...]
 
 
 @dataclass(frozen=True)
@@ -104,10 +112,10 @@ class PuppetSpec:
     character: str
     tags: dict[str, tuple[str, ...]]
     cyclic: tuple[CyclicPair, ...]
-    performer_range: tuple[str, ...] = ()
+    performer_range: tuple[ClipRef, ...] = ()
     character_range_animations: tuple[str, ...] = ()
     range_margin: float = 0.1
-    non_cyclic: tuple[str, ...] = ()
+    non_cyclic: tuple[ClipRef, ...] = ()
     parameters: Parameters = field(default_factory=Parameters)
     name: str = ""
     source: str = ""
@@ -143,6 +151,35 @@ def _str_list(value: Any, path: Path, key: str) -> tuple[str, ...]:
     if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
         raise InputError("must be a list of strings", path, field=key)
     return tuple(value)
+
+
+def _clip(value: Any, path: Path, key: str) -> ClipRef:
+    if isinstance(value, str):
+        return ClipRef(value)
+    if not isinstance(value, dict):
+        raise InputError("must be a file name or a table {file, frames}", path, field=key)
+    _check_unknown(value, {"file", "frames"}, path, key + ".")
+    file = _require(value, "file", str, path, key + ".")
+    frames = None
+    if "frames" in value:
+        fr = value["frames"]
+        if not (isinstance(fr, list) and len(fr) == 2 and all(isinstance(x, int) for x in fr) and 0 <= fr[0] < fr[1]):
+            raise InputError("must be [start, stop] with 0 <= start < stop", path, field=key + ".frames")
+        frames = (fr[0], fr[1])
+    return ClipRef(file, frames)
+
+
+def _clips(value: Any, path: Path, key: str) -> tuple[ClipRef, ...]:
+    items = value if isinstance(value, list) else [value]
+    if not items:
+        raise InputError("needs at least one clip", path, field=key)
+    return tuple(_clip(v, path, f"{key}[{k}]" if isinstance(value, list) else key) for k, v in enumerate(items))
+
+
+def _clip_list(value: Any, path: Path, key: str) -> tuple[ClipRef, ...]:
+    if isinstance(value, list) and not value:
+        return ()
+    return _clips(value, path, key)
 
 
 def _check_unknown(table: dict, allowed: set[str], path: Path, where: str) -> None:
@@ -216,22 +253,15 @@ def parse_spec(doc: dict, path: str | Path = "<spec>") -> PuppetSpec:
         where = f"cyclic[{k}]."
         if not isinstance(c, dict):
             raise InputError("must be a table", path, field=f"cyclic[{k}]")
-        _check_unknown(c, {"name", "animation", "performer", "frames"}, path, where)
+        _check_unknown(c, {"name", "animation", "performer"}, path, where)
         name = _require(c, "name", str, path, where)
         if name == "non_cyclic":
             raise InputError("'non_cyclic' is the name of the background class", path, field=where + "name")
-        frames = None
-        if "frames" in c:
-            fr = c["frames"]
-            if not (isinstance(fr, list) and len(fr) == 2 and all(isinstance(x, int) for x in fr) and 0 <= fr[0] < fr[1]):
-                raise InputError("must be [start, stop] with 0 <= start < stop", path, field=where + "frames")
-            frames = (fr[0], fr[1])
         cyclic.append(
             CyclicPair(
                 name=name,
                 animation=_require(c, "animation", str, path, where),
-                performer=_require(c, "performer", str, path, where),
-                frames=frames,
+                performer=_clips(_require(c, "performer", (str, list), path, where), path, where + "performer"),
             )
         )
     names = [c.name for c in cyclic]
@@ -257,10 +287,10 @@ def parse_spec(doc: dict, path: str | Path = "<spec>") -> PuppetSpec:
         character=character,
         tags=tags,
         cyclic=tuple(cyclic),
-        performer_range=_str_list(rom.get("performer", []), path, "range_of_motion.performer"),
+        performer_range=_clip_list(rom.get("performer", []), path, "range_of_motion.performer"),
         character_range_animations=_str_list(rom.get("character_animations", []), path, "range_of_motion.character_animations"),
         range_margin=float(margin),
-        non_cyclic=_str_list(non_cyclic_doc.get("performer", []), path, "non_cyclic.performer"),
+        non_cyclic=_clip_list(non_cyclic_doc.get("performer", []), path, "non_cyclic.performer"),
         parameters=_parameters(params, path),
         source=str(path),
     )

@@ -77,3 +77,12 @@ def test_kernels_are_functions_of_the_base(kinect):
     assert np.allclose(X[:, col["dot(r_hand.root_pos,r_hand.vel)"]], dot)
     assert np.allclose(X[:, col["mul(r_hand.height,r_hand.dist_head)"]],
                        X[:, col["r_hand.height"]] * X[:, col["r_hand.dist_head"]])
+
+
+def test_room_position_is_not_mappable():
+    spec = PoseFeatureSpec(markers=("l_hand",))
+    names = np.array(spec.names)
+    blocked = set(names[~spec.mappable])
+    assert {"l_hand.pos.x", "l_hand.pos.z", "sq(l_hand.pos.x)", "exp(l_hand.pos.z)", "dot(l_hand.pos,l_hand.vel)"} <= blocked
+    assert "l_hand.pos.y" not in blocked and "dot(l_hand.root_pos,l_hand.vel)" not in blocked
+    assert len(blocked) == 2 + 2 + 2 + 9

@@ -150,6 +150,21 @@ class PoseFeatureSpec:
         return d
 
     @cached_property
+    def mappable(self) -> np.ndarray:
+        """Whether each column may drive a character DOF, shape (n_features,), bool.
+
+        The horizontal components of the absolute position (``pos.x``, ``pos.z`` and every kernel
+        of them) say where the performer stands in the room, not how the body is posed: they
+        are kept in the matrix (Table 3.1 counts them) but drive the creature's travel (root
+        motion), not its pose. Everything else is mappable.
+        """
+        out = np.ones(self.n_features, dtype=bool)
+        for k, name in enumerate(self.names):
+            if ".pos.x" in name or ".pos.z" in name or (name.startswith("dot(") and ".pos," in name):
+                out[k] = False
+        return out
+
+    @cached_property
     def marker_of(self) -> np.ndarray:
         """Performer joint index of each column, shape (n_features,)."""
         return np.repeat([PERFORMER_INDEX[m] for m in self.markers], self.marker_width)

@@ -1,0 +1,174 @@
+"""From a designer's spec and its loaded data to the arrays of the pose-mapping design.
+
+:func:`build_mapping_inputs` computes the performer features over the range-of-motion clips, the
+character DOF ranges, the phase-aligned cycle pairs, each DOF's candidate columns (from its
+joint's tags) and each DOF's direction of motion at rest (finite differences through forward
+kinematics); :func:`design_pose_mapping` runs the feature mapping (or SVR) on them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..config import Parameters
+from ..core.motion import DofTable, PerformerMotion
+from ..core.skeleton import Skeleton
+from ..features.cycles import character_cycle_samples, character_period_frames, performer_cycle
+from ..features.pose import PoseFeatureSpec, pose_features
+from ..io.assets import DesignData
+from .feature_mapping import CyclePair, MappingInputs, PoseMapping, design_feature_mapping
+
+
+def performer_features(motion: PerformerMotion, spec: PoseFeatureSpec, fps: float) -> np.ndarray:
+    """Pose features of a performer clip at the internal rate, height-normalised by the clip's
+    own standing height; shape (n_frames, spec.n_features)."""
+    m = motion if abs(motion.fps - fps) < 1e-9 else motion.resample(fps)
+    return pose_features(m.positions, m.fps, spec, height_m=m.standing_height())
+
+
+def dof_directions(skeleton: Skeleton, table: DofTable, eps: float = 1e-3) -> np.ndarray:
+    """World direction in which each DOF moves its body part at rest, shape (n_dofs, 3).
+
+    The body part of a DOF is its joint's descendants; the direction is the sum of their
+    displacements when the DOF changes by ``eps`` (finite difference through FK), normalised.
+    Rows are zero where nothing moves (a leaf joint's own rotation).
+    """
+    from ..core.motion import local_from_dofs
+
+    n = table.n_dofs
+    base_lr, base_lt = local_from_dofs(skeleton, table, np.zeros(n))
+    base = skeleton.forward_kinematics(base_lr, base_lt)[1]
+    d = np.eye(n) * eps
+    lr, lt = local_from_dofs(skeleton, table, d)
+    moved = skeleton.forward_kinematics(lr, lt)[1] - base[None]  # (n_dofs, n_joints, 3)
+    descend = np.zeros((skeleton.n_joints, skeleton.n_joints), dtype=bool)
+    for j in range(skeleton.n_joints):
+        for a in skeleton.ancestors(j):
+            descend[a, j] = True
+    descend |= np.eye(skeleton.n_joints, dtype=bool)  # a joint's own rotation does not move it
+    mask = descend[table.joints]  # (n_dofs, n_joints)
+    vec = np.sum(moved * mask[..., None], axis=1)
+    norm = np.linalg.norm(vec, axis=1, keepdims=True)
+    return np.where(norm > 1e-12, vec / np.maximum(norm, 1e-12), 0.0)
+
+
+def joint_markers(design: DesignData) -> list[tuple[str, ...]]:
+    """The performer markers of every character joint: its own tags, else its nearest tagged
+    ancestor's, else its nearest tagged descendant's, else all markers."""
+    from ..core.conventions import PERFORMER_JOINTS
+
+    sk = design.character.skeleton
+    tagged = design.spec.tags_for(sk.names)
+    out: list[tuple[str, ...]] = []
+    for j, name in enumerate(sk.names):
+        if name in tagged:
+            out.append(tagged[name])
+            continue
+        found = next((tagged[sk.names[a]] for a in sk.ancestors(j) if sk.names[a] in tagged), None)
+        if found is None:
+            desc = [k for k in range(sk.n_joints) if j in sk.ancestors(k) and sk.names[k] in tagged]
+            found = tagged[sk.names[desc[0]]] if desc else PERFORMER_JOINTS
+        out.append(found)
+    return out
+
+
+def _phase_shift(Xc: np.ndarray, Yc: np.ndarray, cols: np.ndarray, dofs: np.ndarray) -> int:
+    """Cyclic shift s (samples) of the performer cycle that best explains the character cycle:
+    maximises, over the moving DOFs, the best absolute correlation with a tagged column."""
+    if dofs.size == 0 or cols.size == 0:
+        return 0
+    X = Xc[:, cols]
+    X = (X - X.mean(0)) / np.maximum(X.std(0), 1e-12)
+    Y = Yc[:, dofs]
+    Y = (Y - Y.mean(0)) / np.maximum(Y.std(0), 1e-12)
+    K = X.shape[0]
+    scores = [np.abs(np.roll(X, -s, axis=0).T @ Y / K).max(axis=0).sum() for s in range(K)]
+    return int(np.argmax(scores))
+
+
+@dataclass(frozen=True)
+class MappingDesign:
+    """The pose-mapping design inputs plus the facts a report needs."""
+
+    inputs: MappingInputs
+    feature_spec: PoseFeatureSpec
+    phase_shifts: dict[str, int]
+    performer_periods_s: dict[str, float]
+    character_periods_frames: dict[str, float]
+
+
+def build_mapping_inputs(design: DesignData, params: Parameters | None = None) -> MappingDesign:
+    """Arrays of the pose-mapping design for ``design`` (see :class:`MappingInputs`)."""
+    params = params or design.spec.parameters
+    fps = params.fps
+    fspec = PoseFeatureSpec()
+    sk = design.character.skeleton
+    table = design.table
+    K = params.phase_samples
+
+    range_clips = list(design.performer_range) + [perf for _, _, perf in design.cyclic]
+    X_range = np.concatenate([performer_features(m, fspec, fps) for m in range_clips])
+    Y_range = design.range_dofs
+    y_min, y_max = Y_range.min(0), Y_range.max(0)
+
+    markers = joint_markers(design)
+    mappable = fspec.mappable
+    by_markers: dict[tuple[str, ...], np.ndarray] = {}
+    for ms in set(markers):
+        cols = fspec.columns_of(ms)
+        by_markers[ms] = cols[mappable[cols]]
+    candidates = [by_markers[markers[int(j)]] for j in table.joints]
+
+    cycles, shifts, periods, cperiods = [], {}, {}, {}
+    base_cols = np.flatnonzero([("(" not in n) and (".root_pos." in n or ".disp_parent." in n) for n in fspec.names])
+    for pair, char_motion, perf in design.cyclic:
+        pm = perf if abs(perf.fps - fps) < 1e-9 else perf.resample(fps)
+        cyc = performer_cycle(pm)
+        Xf = performer_features(pm, fspec, fps)
+        Xc = cyc.fold(Xf, K)
+        Yc = character_cycle_samples(char_motion.dofs, K)
+        cperiods[pair.name] = character_period_frames(char_motion.dofs)
+        moving = np.flatnonzero(table.active & (np.ptp(Yc, axis=0) > 0.02 * np.maximum(y_max - y_min, 1e-12)))
+        tagged_cols = np.unique(np.concatenate([candidates[i] for i in moving])) if moving.size else np.array([], int)
+        cols = np.intersect1d(tagged_cols, base_cols)
+        s = _phase_shift(Xc, Yc, cols, moving)
+        label = f"{pair.name}:{perf.name}"
+        shifts[label] = s
+        periods[label] = cyc.period_s
+        cycles.append(CyclePair(label, np.roll(Xc, -s, axis=0), Yc))
+
+    inputs = MappingInputs(
+        X_range=X_range,
+        y_min=y_min,
+        y_max=y_max,
+        y_mean=Y_range.mean(0),
+        lower=table.lower,
+        upper=table.upper,
+        active=table.active,
+        candidates=candidates,
+        feature_directions=fspec.directions,
+        dof_directions=dof_directions(sk, table),
+        cycles=tuple(cycles),
+        feature_names=fspec.names,
+        dof_names=table.names,
+    )
+    return MappingDesign(inputs, fspec, shifts, periods, cperiods)
+
+
+def design_pose_mapping(design: DesignData, params: Parameters | None = None) -> tuple[PoseMapping, MappingDesign]:
+    """Run the whole pose-mapping design for a spec's data."""
+    params = params or design.spec.parameters
+    md = build_mapping_inputs(design, params)
+    return design_feature_mapping(md.inputs, params), md
+
+
+__all__ = [
+    "MappingDesign",
+    "build_mapping_inputs",
+    "design_pose_mapping",
+    "dof_directions",
+    "joint_markers",
+    "performer_features",
+]
