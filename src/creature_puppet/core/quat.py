@@ -87,7 +87,8 @@ def to_rotvec(q: np.ndarray) -> np.ndarray:
     s = np.linalg.norm(u, axis=-1, keepdims=True)
     angle = 2.0 * np.arctan2(s, w)
     small = s < 1e-8
-    k = np.where(small, 2.0 / np.where(w == 0, 1.0, w), angle / np.where(small, 1.0, s))
+    # divide only where each branch is used (np.where evaluates both): 2 / w near identity
+    k = np.where(small, 2.0 / np.where(small & (w != 0), w, 1.0), angle / np.where(small, 1.0, s))
     return k * u
 
 

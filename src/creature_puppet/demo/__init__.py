@@ -1,0 +1,43 @@
+"""Embedded demo assets generated in code (no downloaded files): a procedural four-legged
+creature with a skin and known gaits, and a procedural 15-joint performer with labelled motions.
+
+>>> from creature_puppet.demo import demo_character, demo_gaits, demo_performer
+>>> creature = demo_character()                 # walk, gallop, range_of_motion at 30 fps
+>>> demo_gaits()["walk"].duty_factor
+0.7
+>>> performer = demo_performer()               # the default script, labels per frame
+"""
+
+from .creature import (
+    CREATURE_NAME,
+    FOOT_CONTACT_HEIGHT_M,
+    FOOTFALL_LABELS,
+    GaitFacts,
+    demo_character,
+    demo_gaits,
+)
+from .performer import (
+    DEFAULT_SCRIPT,
+    PERFORMER_LABELS,
+    RUN_STEPS_PER_S,
+    WALK_STEPS_PER_S,
+    ankle_height,
+    demo_performer,
+    demo_performer_clip,
+)
+
+__all__ = [
+    "CREATURE_NAME",
+    "DEFAULT_SCRIPT",
+    "FOOTFALL_LABELS",
+    "FOOT_CONTACT_HEIGHT_M",
+    "PERFORMER_LABELS",
+    "RUN_STEPS_PER_S",
+    "WALK_STEPS_PER_S",
+    "GaitFacts",
+    "ankle_height",
+    "demo_character",
+    "demo_gaits",
+    "demo_performer",
+    "demo_performer_clip",
+]

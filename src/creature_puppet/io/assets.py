@@ -80,6 +80,8 @@ def load_performer(name: str, data_root: str | Path | None = None, *, fps: float
 
         seconds = params.pop("seconds", 6.0)
         seed = int(params.pop("seed", 0))
+        if "heading" in params:
+            params["heading_rad"] = params.pop("heading")
         try:
             motion = demo_performer_clip(label, seconds, fps=fps, seed=seed, **params)
         except ValueError as e:

@@ -19,6 +19,7 @@ from ..features.cycles import character_cycle_samples, character_period_frames, 
 from ..features.pose import PoseFeatureSpec, pose_features
 from ..io.assets import DesignData
 from .feature_mapping import CyclePair, MappingInputs, PoseMapping, design_feature_mapping
+from .svr import SvrPoseMapping, design_svr_mapping
 
 
 def performer_features(motion: PerformerMotion, spec: PoseFeatureSpec, fps: float) -> np.ndarray:
@@ -157,10 +158,15 @@ def build_mapping_inputs(design: DesignData, params: Parameters | None = None) -
     return MappingDesign(inputs, fspec, shifts, periods, cperiods)
 
 
-def design_pose_mapping(design: DesignData, params: Parameters | None = None) -> tuple[PoseMapping, MappingDesign]:
-    """Run the whole pose-mapping design for a spec's data."""
+def design_pose_mapping(
+    design: DesignData, params: Parameters | None = None
+) -> tuple[PoseMapping | SvrPoseMapping, MappingDesign]:
+    """Run the whole pose-mapping design for a spec's data: the feature mapping, or the SVR
+    when ``params.mapper == "svr"``."""
     params = params or design.spec.parameters
     md = build_mapping_inputs(design, params)
+    if params.mapper == "svr":
+        return design_svr_mapping(md.inputs, params, marker_width=md.feature_spec.marker_width), md
     return design_feature_mapping(md.inputs, params), md
 
 
