@@ -83,19 +83,42 @@ def _print_info(info: dict) -> None:
             print(f"{'':>18}  {a['name']:<32} {a['duration_s']:7.3f} s  {a['channels']:3d} channels  {loop}")
 
 
+def _info_model(path: Path) -> dict:
+    from .model import load_model
+
+    m = load_model(path)
+    times = m.design.get("times", {})
+    return {
+        "file": str(path),
+        "kind": "puppet model",
+        "name": m.name,
+        "character": m.design.get("character_file", m.character.name),
+        "joints": m.character.skeleton.n_joints,
+        "dofs": m.table.n_dofs,
+        "active_dofs": int(m.table.active.sum()),
+        "cyclic_motions": ", ".join(f"{k} <- {v}" for k, v in m.cyclic.items()),
+        "pose_mapping": type(m.mapping).__name__,
+        "internal_fps": m.parameters.fps,
+        "design_time_s": {k: round(v, 3) for k, v in times.items()},
+        "file_size_bytes": path.stat().st_size,
+    }
+
+
 def cmd_info(args: argparse.Namespace) -> int:
     path = Path(args.file)
     if not path.is_file():
         raise InputError("no such file", path)
     suffix = path.suffix.lower()
-    if suffix in (".glb", ".gltf"):
+    if suffix == ".puppet":
+        info = _info_model(path)
+    elif suffix in (".glb", ".gltf"):
         info = _info_gltf(path)
     elif suffix == ".bvh":
         info = _info_bvh(path, args)
     elif suffix in (".json", ".csv"):
         info = _info_performer(path)
     else:
-        raise InputError(f"unknown file type {suffix!r} (expected .glb, .gltf, .bvh, .json or .csv)", path)
+        raise InputError(f"unknown file type {suffix!r} (expected .glb, .gltf, .bvh, .json, .csv or .puppet)", path)
     if args.json:
         print(json.dumps(info, indent=2))
     else:
@@ -165,6 +188,97 @@ def cmd_demo(args: argparse.Namespace) -> int:
     return 0
 
 
+# ---------------------------------------------------------------- features
+def cmd_features(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from .features.pose import PoseFeatureSpec, pose_features
+    from .io.performer import atomic_write, read_performer
+
+    src = Path(args.file)
+    motion = read_performer(src, fps=args.fps, joint_map=args.joint_map, scale=args.scale, up=args.up)
+    spec = PoseFeatureSpec()
+    X = pose_features(motion.positions, motion.fps, spec, height_m=motion.standing_height())
+    families: dict[str, int] = {}
+    for name in spec.names:
+        fam = name.split("(")[0] if "(" in name else name.split(".")[1]
+        families[fam] = families.get(fam, 0) + 1
+    print(f"{src}: {motion.n_frames} frames at {motion.fps:g} fps, standing height {motion.standing_height():.2f} m")
+    print(f"{X.shape[1]} features = 15 markers x {spec.marker_width}")
+    for fam, n in families.items():
+        print(f"  {fam:<14} {n:5d}")
+    out = Path(args.output) if args.output else src.with_suffix(".features.npz")
+    with atomic_write(out, "wb") as f:
+        np.savez_compressed(f, X=X.astype(np.float32), names=np.array(spec.names), fps=np.array(motion.fps))
+    print(f"wrote {out}: X {X.shape} float32 and the column names")
+    return 0
+
+
+# ---------------------------------------------------------------- design
+def cmd_suggest_tags(args: argparse.Namespace) -> int:
+    from .config import load_spec
+    from .io.assets import load_design_data
+    from .mapping.tags import format_tags, suggest_tags
+
+    spec = load_spec(args.spec)
+    design = load_design_data(spec, args.data_root)
+    text = format_tags(suggest_tags(design, n_markers=args.markers))
+    header = f"# suggested by creature-puppet suggest-tags {args.spec}: review before use\n"
+    if args.output:
+        from .io.performer import atomic_write
+
+        with atomic_write(args.output) as f:
+            f.write(header + text)
+        print(f"wrote {args.output}")
+    else:
+        print(header + text, end="")
+    return 0
+
+
+def cmd_train(args: argparse.Namespace) -> int:
+    from .model import save_model
+    from .train import train
+
+    out = Path(args.output) if args.output else Path(Path(args.spec).stem + ".puppet")
+    model = train(args.spec, data_root=args.data_root, progress=lambda m: print(m, file=sys.stderr))
+    save_model(out, model)
+    times = model.design["times"]
+    print(f"wrote {out} ({out.stat().st_size / 1e6:.2f} MB) in {times['total_s']:.2f} s")
+    return 0
+
+
+def cmd_explain_mapping(args: argparse.Namespace) -> int:
+    import fnmatch
+
+    from .features.pose import PoseFeatureSpec
+    from .model import load_model
+
+    model = load_model(args.model)
+    mapping = model.mapping
+    names = PoseFeatureSpec().names
+    table = model.table
+    diags = getattr(mapping, "diagnostics", None)
+    if not diags:
+        print(f"{args.model}: pose mapping {type(mapping).__name__}; per-DOF diagnostics exist for the feature mapping only")
+        return 0
+    print(f"{args.model}: feature mapping, {len(diags)} of {table.n_dofs} DOFs mapped, "
+          f"{mapping.A.nnz} non-zeros in A, {mapping.used_features.size} feature columns read")
+    print(f"{'DOF':<28} {'feature':<44} {'sign':>4} {'beta':>6} {'E':>7} {'E_MM':>7} {'E_AO':>6} {'E_SD':>6} {'E_ST':>7}")
+    for i in sorted(diags):
+        if args.dof and not fnmatch.fnmatchcase(table.names[i], args.dof):
+            continue
+        d = diags[i]
+        order = [int(k) for k in (-d.beta).argsort()]
+        shown = [k for k in order if d.beta[k] > 1e-6] or order[:1]
+        for r, k in enumerate(shown[: args.top]):
+            label = table.names[i] if r == 0 else ""
+            print(f"{label:<28} {names[d.features[k]]:<44} {'+' if d.sign[k] > 0 else '-':>4} {d.beta[k]:6.3f} "
+                  f"{d.e_total[k]:7.3f} {d.e_mm[k]:7.4f} {d.e_ao[k]:6.3f} {d.e_sd[k]:6.3f} {d.e_st[k]:7.4f}")
+        print(f"{'':<28} ({d.n_candidates} candidates scored, {len(d.features)} kept"
+              f"{', cyclic DOF' if d.cyclic else ''})")
+    return 0
+
+
 # ---------------------------------------------------------------- main
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``creature-puppet`` command."""
@@ -200,6 +314,58 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--animation", metavar="NAME", help="glTF input: the animation to convert (default: the first)")
     _add_performer_options(p)
     p.set_defaults(func=cmd_convert)
+
+    p = sub.add_parser(
+        "features",
+        help="compute the performer pose features of a clip (Table 3.1) and write them as npz",
+        description="Compute the 2,805 pose features (15 markers x 187) of a performer clip, print the count "
+        "per family and write the matrix with its column names to an npz file for inspection.",
+    )
+    p.add_argument("file", help="a performer clip: .bvh, .json or .csv")
+    p.add_argument("-o", "--output", metavar="OUT.npz", help="output file (default: FILE.features.npz)")
+    p.add_argument("--fps", type=float, default=30.0, help="internal rate to resample to (default 30)")
+    _add_performer_options(p)
+    p.set_defaults(func=cmd_features)
+
+    def add_data_root(q: argparse.ArgumentParser) -> None:
+        q.add_argument("--data-root", metavar="DIR", default=None,
+                       help="folder the spec's relative paths point into (default: $CREATURE_PUPPET_DATA "
+                       "or ../shared/data)")
+
+    p = sub.add_parser(
+        "suggest-tags",
+        help="propose DOF tags (character joints -> performer markers) for a spec",
+        description="For each joint group of the spec's character, propose the performer markers whose "
+        "motion (phase-aligned correlation over the paired cyclic clips) and place (in a reared-up "
+        "body frame) best match it; prints a [tags] table for the designer to review.",
+    )
+    p.add_argument("spec", help="puppet spec (TOML)")
+    p.add_argument("-o", "--output", metavar="FILE", help="write the table to FILE instead of printing it")
+    p.add_argument("--markers", type=int, default=2, help="markers per group (default 2)")
+    add_data_root(p)
+    p.set_defaults(func=cmd_suggest_tags)
+
+    p = sub.add_parser(
+        "train",
+        help="run the design phase of a spec and write the model file",
+        description="Run the design phase (pose mapping; classifier and motion graph as they land) of a "
+        "puppet spec and write one .puppet model file (JSON + npz in a zip, never a pickle).",
+    )
+    p.add_argument("spec", help="puppet spec (TOML)")
+    p.add_argument("-o", "--output", metavar="NAME.puppet", help="output model (default: SPEC-name.puppet)")
+    add_data_root(p)
+    p.set_defaults(func=cmd_train)
+
+    p = sub.add_parser(
+        "explain-mapping",
+        help="print the pose mapping of a model as a table: chosen features, their E terms and beta",
+        description="For every mapped DOF of a model, print the chosen performer features, the sign of "
+        "their pairing, their QP weight beta and their error terms E, E_MM, E_AO, E_SD, E_ST.",
+    )
+    p.add_argument("model", help="a .puppet model file")
+    p.add_argument("--dof", metavar="GLOB", help="only DOFs whose name matches GLOB (e.g. 'b_Head*')")
+    p.add_argument("--top", type=int, default=3, help="features shown per DOF (default 3)")
+    p.set_defaults(func=cmd_explain_mapping)
 
     p = sub.add_parser(
         "demo",

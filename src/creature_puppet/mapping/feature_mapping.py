@@ -127,12 +127,45 @@ class PoseMapping:
         """Sorted indices of the feature columns the mapping reads."""
         return np.unique(self.A.indices)
 
+    @property
+    def n_features(self) -> int:
+        """Number of input feature columns."""
+        return self.A.shape[1]
+
     def predict(self, X: np.ndarray) -> np.ndarray:
         """Map features (n_frames, n_features) -> DOFs (n_frames, n_dofs), clamped to the ranges."""
         X = np.asarray(X, dtype=float)
         if X.ndim != 2 or X.shape[1] != self.A.shape[1]:
             raise ValueError(f"X: expected shape (n_frames, {self.A.shape[1]}), got {X.shape}")
         return np.clip(np.asarray(self.A @ X.T).T + self.b, self.lower, self.upper)
+
+    def to_arrays(self, prefix: str = "mapping/") -> tuple[dict, dict[str, np.ndarray]]:
+        """Metadata and named arrays for the model file."""
+        A = self.A.tocsr()
+        arrays = {prefix + "A_data": A.data, prefix + "A_indices": A.indices.astype(np.int32),
+                  prefix + "A_indptr": A.indptr.astype(np.int64), prefix + "b": self.b,
+                  prefix + "lower": self.lower, prefix + "upper": self.upper}
+        diags = {}
+        for i, d in self.diagnostics.items():
+            p = f"{prefix}diag/{i}/"
+            for name in ("features", "sign", "a", "b", "beta", "e_mm", "e_ao", "e_sd", "e_st", "e_total"):
+                arrays[p + name] = getattr(d, name)
+            diags[str(i)] = {"n_candidates": d.n_candidates, "cyclic": d.cyclic}
+        return {"kind": "feature", "shape": list(A.shape), "diagnostics": diags}, arrays
+
+    @classmethod
+    def from_arrays(cls, meta: dict, arrays: dict[str, np.ndarray], prefix: str = "mapping/") -> PoseMapping:
+        """Inverse of :meth:`to_arrays`."""
+        A = sp.csr_matrix((arrays[prefix + "A_data"], arrays[prefix + "A_indices"], arrays[prefix + "A_indptr"]),
+                          shape=tuple(meta["shape"]))
+        diags = {}
+        for key, info in meta.get("diagnostics", {}).items():
+            p = f"{prefix}diag/{key}/"
+            diags[int(key)] = DofDiagnostics(
+                **{n: arrays[p + n] for n in ("features", "sign", "a", "b", "beta", "e_mm", "e_ao", "e_sd", "e_st", "e_total")},
+                n_candidates=int(info["n_candidates"]), cyclic=bool(info["cyclic"]))
+        return cls(A=A, b=arrays[prefix + "b"], lower=arrays[prefix + "lower"], upper=arrays[prefix + "upper"],
+                   diagnostics=diags)
 
 
 def _line_fit(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -83,6 +83,28 @@ class SvrPoseMapping:
             out[:, i] = m.predict(X)
         return np.clip(out, self.lower, self.upper)
 
+    def to_arrays(self, prefix: str = "mapping/") -> tuple[dict, dict[str, np.ndarray]]:
+        """Metadata and named arrays for the model file."""
+        arrays = {prefix + "mean": self.mean, prefix + "lower": self.lower, prefix + "upper": self.upper}
+        dofs = {}
+        for i, m in self.dofs.items():
+            p = f"{prefix}svr/{i}/"
+            for name in ("columns", "offset", "scale", "support", "dual_coef"):
+                arrays[p + name] = getattr(m, name)
+            dofs[str(i)] = {"intercept": m.intercept, "gamma": m.gamma}
+        return {"kind": "svr", "n_features": self.n_features, "dofs": dofs}, arrays
+
+    @classmethod
+    def from_arrays(cls, meta: dict, arrays: dict[str, np.ndarray], prefix: str = "mapping/") -> SvrPoseMapping:
+        """Inverse of :meth:`to_arrays`."""
+        dofs = {}
+        for key, info in meta["dofs"].items():
+            p = f"{prefix}svr/{key}/"
+            dofs[int(key)] = SvrDof(**{n: arrays[p + n] for n in ("columns", "offset", "scale", "support", "dual_coef")},
+                                    intercept=float(info["intercept"]), gamma=float(info["gamma"]))
+        return cls(dofs=dofs, mean=arrays[prefix + "mean"], lower=arrays[prefix + "lower"], upper=arrays[prefix + "upper"],
+                   n_features=int(meta["n_features"]))
+
 
 def _base_columns(candidates: np.ndarray, marker_width: int) -> np.ndarray:
     """The base (non-kernel) columns among candidate columns of whole markers."""

@@ -1,0 +1,108 @@
+"""The trained puppet model: everything the puppetry phase needs, loadable without the training data.
+
+A model holds the character (skeleton, meshes, its cyclic animations), the DOF table, the pose
+mapping, and — as the design phase grows — the motion classifier and the motion graph, with the
+spec it was trained from and the design times. It is saved as a ``.puppet`` container (see
+:mod:`creature_puppet.io.archive`): JSON + npz, never a pickle.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from . import __version__
+from .config import MappingWeights, Parameters
+from .core.character import Character
+from .core.errors import InputError
+from .core.motion import DofTable
+from .io import archive
+from .mapping.feature_mapping import PoseMapping
+from .mapping.svr import SvrPoseMapping
+
+
+@dataclass(frozen=True, eq=False)
+class PuppetModel:
+    """A trained model.
+
+    Attributes
+    ----------
+    name : str
+    character : Character — with the animations the runtime plays (the cyclic ones).
+    table : DofTable
+    mapping : PoseMapping or SvrPoseMapping — performer features -> DOFs.
+    parameters : Parameters — the spec's parameters.
+    cyclic : dict of str -> str — cyclic motion name -> character animation name.
+    spec_text : str — the spec file the model was trained from.
+    design : dict — design-phase facts and times (seconds per stage).
+    """
+
+    name: str
+    character: Character
+    table: DofTable
+    mapping: PoseMapping | SvrPoseMapping
+    parameters: Parameters
+    cyclic: dict[str, str]
+    spec_text: str = ""
+    design: dict[str, Any] = field(default_factory=dict)
+
+
+def _parameters_to_dict(p: Parameters) -> dict:
+    return dataclasses.asdict(p)
+
+
+def _parameters_from_dict(d: dict) -> Parameters:
+    d = dict(d)
+    d["weights"] = MappingWeights(**d.get("weights", {}))
+    return Parameters(**d)
+
+
+def save_model(path: str | Path, model: PuppetModel) -> None:
+    """Write ``model`` to a ``.puppet`` file (atomically)."""
+    char_meta, arrays = archive.character_to_arrays(model.character)
+    dof_meta, dof_arrays = archive.dof_table_to_arrays(model.table)
+    map_meta, map_arrays = model.mapping.to_arrays()
+    arrays.update(dof_arrays)
+    arrays.update(map_arrays)
+    meta = {
+        "creature_puppet_version": __version__,
+        "name": model.name,
+        "parameters": _parameters_to_dict(model.parameters),
+        "cyclic": model.cyclic,
+        "character": char_meta,
+        "dofs": dof_meta,
+        "mapping": map_meta,
+        "design": model.design,
+        "spec_text": model.spec_text,
+    }
+    archive.write_archive(path, meta, arrays)
+
+
+def load_model(path: str | Path) -> PuppetModel:
+    """Read a ``.puppet`` file; InputError naming the file and what is wrong."""
+    meta, arrays = archive.read_archive(path)
+    src = str(path)
+    try:
+        character = archive.character_from_arrays(meta["character"], arrays, src)
+        table = archive.dof_table_from_arrays(meta["dofs"], arrays, src)
+        kind = meta["mapping"]["kind"]
+        if kind == "feature":
+            mapping: PoseMapping | SvrPoseMapping = PoseMapping.from_arrays(meta["mapping"], arrays)
+        elif kind == "svr":
+            mapping = SvrPoseMapping.from_arrays(meta["mapping"], arrays)
+        else:
+            raise InputError(f"unknown mapping kind {kind!r}", src, field="mapping.kind")
+        return PuppetModel(
+            name=meta["name"],
+            character=character,
+            table=table,
+            mapping=mapping,
+            parameters=_parameters_from_dict(meta["parameters"]),
+            cyclic=dict(meta["cyclic"]),
+            spec_text=meta.get("spec_text", ""),
+            design=meta.get("design", {}),
+        )
+    except KeyError as e:
+        raise InputError(f"model.json lacks {e}", src) from None

@@ -1,0 +1,66 @@
+"""The design phase as one call: spec -> trained :class:`~creature_puppet.model.PuppetModel`."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+from .config import load_spec
+from .core.character import Character
+from .io.assets import load_design_data
+from .mapping.design import design_pose_mapping
+from .model import PuppetModel
+
+
+def train(
+    spec_path: str | Path,
+    *,
+    data_root: str | Path | None = None,
+    progress: Callable[[str], None] | None = None,
+) -> PuppetModel:
+    """Run the design phase of the spec at ``spec_path``.
+
+    Parameters
+    ----------
+    data_root : where the spec's relative paths point (default ``../shared/data``).
+    progress : called with a line of text as each stage starts and ends.
+    """
+    say = progress or (lambda _msg: None)
+    times: dict[str, float] = {}
+    t0 = time.perf_counter()
+    spec = load_spec(spec_path)
+    say(f"loading {spec.character} and {sum(len(c.performer) for c in spec.cyclic)} cyclic clips ...")
+    design = load_design_data(spec, data_root)
+    times["load_s"] = time.perf_counter() - t0
+    say(f"  {design.character.skeleton.n_joints} joints, {int(design.table.active.sum())} active DOFs "
+        f"({times['load_s']:.2f} s)")
+
+    t = time.perf_counter()
+    say(f"pose mapping ({spec.parameters.mapper}) ...")
+    mapping, md = design_pose_mapping(design)
+    times["pose_mapping_s"] = time.perf_counter() - t
+    say(f"  {len(getattr(mapping, 'diagnostics', {}) or getattr(mapping, 'dofs', {}))} DOFs mapped "
+        f"({times['pose_mapping_s']:.2f} s)")
+
+    keep = list(dict.fromkeys(c.animation for c in spec.cyclic))
+    char = design.character
+    anims = {char.animation(n).name: char.animation(n) for n in keep}
+    character = Character(name=char.name, skeleton=char.skeleton, meshes=char.meshes, animations=anims)
+    times["total_s"] = time.perf_counter() - t0
+    return PuppetModel(
+        name=spec.name,
+        character=character,
+        table=design.table,
+        mapping=mapping,
+        parameters=spec.parameters,
+        cyclic={c.name: character.animation(c.animation).name for c in spec.cyclic},
+        spec_text=Path(spec_path).read_text(encoding="utf-8"),
+        design={
+            "times": times,
+            "phase_shifts": md.phase_shifts,
+            "performer_periods_s": md.performer_periods_s,
+            "character_periods_frames": md.character_periods_frames,
+            "character_file": spec.character,
+        },
+    )
