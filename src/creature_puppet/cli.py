@@ -75,12 +75,17 @@ def _info_performer(path: Path) -> dict:
 def _print_info(info: dict) -> None:
     anims = info.pop("animations", None)
     for k, v in info.items():
+        if isinstance(v, list) and v and isinstance(v[0], dict):
+            v = "; ".join(", ".join(f"{a}={b}" for a, b in item.items() if b is not None) for item in v)
+        elif isinstance(v, dict):
+            v = ", ".join(f"{a}={b}" for a, b in v.items())
         print(f"{k:>18}: {v}")
     if anims is not None:
         print(f"{'animations':>18}: {len(anims)}")
         for a in anims:
-            loop = "closed loop" if a["loop_rot_err_deg"] < 1.0 else f"open ({a['loop_rot_err_deg']:.1f} deg first->last)"
-            print(f"{'':>18}  {a['name']:<32} {a['duration_s']:7.3f} s  {a['channels']:3d} channels  {loop}")
+            err = a["loop_rot_err_deg"]
+            loop = "closed loop" if err < 1.0 else f"not closed: last key {err:.1f} deg from the first"
+            print(f"{'':>18}  {a['name']:<34} {a['duration_s']:7.3f} s  {a['n_channels']:3d} channels  {loop}")
 
 
 def _info_model(path: Path) -> dict:

@@ -17,7 +17,8 @@ from .skeleton import Skeleton
 
 def _resample_times(n_frames: int, fps: float, new_fps: float) -> np.ndarray:
     duration = (n_frames - 1) / fps
-    n_new = int(np.floor(duration * new_fps + 1e-6)) + 1
+    # the slack keeps the last frame when a file rounds its frame time (Bandai: 0.0333333 s)
+    n_new = int(np.floor(duration * new_fps + 1e-3)) + 1
     return np.arange(n_new) / new_fps
 
 

@@ -7,10 +7,12 @@ How a file is read
   intrinsic: ``CHANNELS 3 Zrotation Yrotation Xrotation`` gives ``Rz(a) Ry(b) Rx(c)``
   (:func:`creature_puppet.core.quat.from_euler` with order ``"zyx"``). Any order, any subset.
 * A **root** joint's position channels are added to its OFFSET (the Biovision rule; the iClone
-  CMU files rely on it: ``OFFSET 0 105 0`` plus small channel values). A **non-root** joint's
-  position channels replace its OFFSET component by component (the Bandai files carry 6 channels
-  on every joint whose position values equal the OFFSET); a component without a channel keeps
-  the OFFSET.
+  CMU files rely on it: ``OFFSET 0 105 0`` plus channel values near 0 put the ankles 6 cm above
+  the floor, replacing would put them 1 m below it). Blender's importer replaces instead, so
+  :func:`write_bvh` writes root OFFSETs as zero by default, which both rules read alike.
+* A **non-root** joint's position channels replace its OFFSET component by component (the
+  Bandai files carry 6 channels on every joint, whose position values equal the OFFSET to
+  1e-5 cm; Blender does the same); a component without a channel keeps the OFFSET.
 * End Sites are kept (:attr:`BvhFile.end_site_parents`, :attr:`BvhFile.end_site_offsets`), so
   read -> :func:`write_bvh` -> read is lossless.
 * Malformed files raise :class:`~creature_puppet.core.errors.InputError` naming the file and line.
@@ -43,11 +45,12 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
+from typing import Literal, overload
 
 import numpy as np
 
 from ..core import quat
-from ..core.conventions import PERFORMER_INDEX, PERFORMER_JOINTS
+from ..core.conventions import PERFORMER_INDEX, PERFORMER_JOINTS, PERFORMER_PARENTS
 from ..core.errors import InputError
 from ..core.motion import PerformerMotion, SkeletalAnimation
 from ..core.skeleton import Skeleton, forward_kinematics
@@ -56,6 +59,7 @@ from .jointmap import JointMap, detect_joint_map, get_joint_map
 __all__ = [
     "CHANNEL_NAMES",
     "HUMAN_CHAIN_M",
+    "PERFORMER_BVH_ORDER",
     "UNIT_FACTORS",
     "UP_AXES",
     "BvhConversion",
@@ -71,7 +75,14 @@ __all__ = [
 ]
 
 #: The channel names a BVH file may use (matched case-insensitively).
-CHANNEL_NAMES: tuple[str, ...] = ("Xposition", "Yposition", "Zposition", "Xrotation", "Yrotation", "Zrotation")
+CHANNEL_NAMES: tuple[str, ...] = (
+    "Xposition",
+    "Yposition",
+    "Zposition",
+    "Xrotation",
+    "Yrotation",
+    "Zrotation",
+)
 _CHANNEL_BY_LOWER = {c.lower(): c for c in CHANNEL_NAMES}
 
 #: Plausible file units, metres per unit. ``cmu_asf`` is the CMU ASF/AMC length unit
@@ -86,9 +97,9 @@ UNIT_FACTORS: dict[str, float] = {
 
 #: Unit detection picks the unit whose humanoid bone chain (foot-knee-hip, hip-torso, torso-neck,
 #: neck-head; mean of both sides) is nearest, by ratio, to this length in metres. It is the
-#: geometric middle of the plausible range 0.7-2.0 m (children to tall adults; the shared
-#: CMU and Bandai performers measure 1.41-1.58 m), so centimetres and inches (a factor 2.54
-#: apart) are told apart for any human.
+#: geometric middle of the plausible range 0.7-2.0 m (children to tall adults; the shared CMU
+#: rig measures 1.65 m, the Bandai rig 1.31 m), so centimetres and inches (a factor 2.54 apart)
+#: are told apart for any human.
 HUMAN_CHAIN_M: float = 1.2
 
 _UP_ROTATIONS: dict[str, tuple[tuple[float, float, float], float]] = {
@@ -289,7 +300,10 @@ class BvhFile:
         up_key = None if up is None else _normalise_up(up)
         if scale is not None and up_key is not None:
             return BvhConversion(
-                float(scale), up_key, _unit_name(float(scale)), f"scale {scale:g} m per file unit and up {up_key} as given"
+                float(scale),
+                up_key,
+                _unit_name(float(scale)),
+                f"scale {scale:g} m per file unit and up {up_key} as given",
             )
         return _detect_conversion(self, scale, up_key, joint_map)
 
@@ -423,7 +437,10 @@ def _detect_conversion(bvh: BvhFile, scale: float | None, up: str | None, joint_
                 return np.linalg.norm(p[:, i[a]] - p[:, i[b]], axis=-1)
 
             # the chain foot-knee-hip-torso-neck-head, mean of both sides (pose independent)
-            legs = 0.5 * sum(seg(f"{s}_foot", f"{s}_knee") + seg(f"{s}_knee", f"{s}_hip") + seg(f"{s}_hip", "torso") for s in "lr")
+            legs = 0.5 * sum(
+                seg(f"{s}_foot", f"{s}_knee") + seg(f"{s}_knee", f"{s}_hip") + seg(f"{s}_hip", "torso")
+                for s in "lr"
+            )
             chain = float(np.median(legs + seg("torso", "neck") + seg("neck", "head")))
             scale, unit = _choose_unit(chain)
             notes.append(
@@ -451,7 +468,9 @@ def _detect_conversion(bvh: BvhFile, scale: float | None, up: str | None, joint_
             if extent > 0 and np.isfinite(extent):
                 unit = min(UNIT_FACTORS, key=lambda k: abs(math.log(extent * UNIT_FACTORS[k])))
             scale = UNIT_FACTORS[unit]
-            notes.append(f"units: {unit} guessed from the figure's size, {extent:.4g} file units (no humanoid found: {why})")
+            notes.append(
+                f"units: {unit} guessed from the figure's size, {extent:.4g} file units (no humanoid found: {why})"
+            )
         else:
             notes.append(f"scale {scale:g} m per file unit as given")
         if up is None:
@@ -535,7 +554,11 @@ def parse_bvh(text: str, *, path: str | os.PathLike = "<string>") -> BvhFile:
         key = tok.upper()
         if key in ("ROOT", "JOINT"):
             if key == "ROOT" and stack:
-                raise InputError(f"ROOT inside {stack[-1][0] == 'joint' and 'joint ' + names[stack[-1][1]] or 'an End Site'} (missing '}}'?)", where, ln)
+                raise InputError(
+                    f"ROOT inside {stack[-1][0] == 'joint' and 'joint ' + names[stack[-1][1]] or 'an End Site'} (missing '}}'?)",
+                    where,
+                    ln,
+                )
             if key == "JOINT" and not stack:
                 raise InputError("JOINT outside any ROOT (unbalanced braces?)", where, ln)
             if stack and stack[-1][0] == "end":
@@ -549,9 +572,13 @@ def parse_bvh(text: str, *, path: str | os.PathLike = "<string>") -> BvhFile:
                 raise InputError(f"{key} without a name", where, ln)
             name = " ".join(parts)
             if j >= n_tok or tokens[j][0] != "{":
-                raise InputError(f"expected '{{' after {key} {name}", where, tokens[j][1] if j < n_tok else ln)
+                raise InputError(
+                    f"expected '{{' after {key} {name}", where, tokens[j][1] if j < n_tok else ln
+                )
             if name in seen_names:
-                raise InputError(f"joint name {name!r} repeated (first at line {seen_names[name]})", where, ln)
+                raise InputError(
+                    f"joint name {name!r} repeated (first at line {seen_names[name]})", where, ln
+                )
             seen_names[name] = ln
             parents.append(stack[-1][1] if stack else -1)
             names.append(name)
@@ -598,13 +625,19 @@ def parse_bvh(text: str, *, path: str | os.PathLike = "<string>") -> BvhFile:
                 canon = _CHANNEL_BY_LOWER.get(c.lower())
                 if canon is None:
                     if c in ("{", "}") or c.upper() in ("JOINT", "END", "OFFSET", "CHANNELS"):
-                        raise InputError(f"CHANNELS {count} of joint {names[k]} lists only {len(chans)} channels", where, ln)
+                        raise InputError(
+                            f"CHANNELS {count} of joint {names[k]} lists only {len(chans)} channels",
+                            where,
+                            ln,
+                        )
                     raise InputError(f"unknown channel {c!r} (known: {', '.join(CHANNEL_NAMES)})", where, cln)
                 if canon in chans:
                     raise InputError(f"channel {canon} repeated for joint {names[k]}", where, cln)
                 chans.append(canon)
             if len(chans) < count:
-                raise InputError(f"CHANNELS {count} of joint {names[k]} lists only {len(chans)} channels", where, ln)
+                raise InputError(
+                    f"CHANNELS {count} of joint {names[k]} lists only {len(chans)} channels", where, ln
+                )
             channels[k] = tuple(chans)
             i += 2 + count
         elif tok == "}":
@@ -654,7 +687,9 @@ def _parse_motion_header(lines: list[str], motion: int, where: str) -> tuple[int
         while k < len(lines) and not lines[k].strip():
             k += 1
         if k >= len(lines):
-            raise InputError(f"MOTION section ends before 'Frames:'/'Frame Time:' (file truncated?)", where, len(lines))
+            raise InputError(
+                "MOTION section ends before 'Frames:'/'Frame Time:' (file truncated?)", where, len(lines)
+            )
         line = lines[k]
         head, sep, rest = line.partition(":")
         if not sep or " ".join(head.split()).lower() != label:
@@ -678,7 +713,9 @@ def _parse_motion_header(lines: list[str], motion: int, where: str) -> tuple[int
     return frames_line, n_frames, frame_time, k
 
 
-def _parse_rows(lines: list[str], start: int, n_frames: int, n_channels: int, frames_line: int, where: str) -> np.ndarray:
+def _parse_rows(
+    lines: list[str], start: int, n_frames: int, n_channels: int, frames_line: int, where: str
+) -> np.ndarray:
     body = lines[start:]
     values = None
     if n_channels > 0 and n_frames > 0:
@@ -689,7 +726,9 @@ def _parse_rows(lines: list[str], start: int, n_frames: int, n_channels: int, fr
         except ValueError:
             values = None
         if values is not None and (
-            (values.size and values.shape[1] != n_channels) or values.shape[0] != n_frames or not np.all(np.isfinite(values))
+            (values.size and values.shape[1] != n_channels)
+            or values.shape[0] != n_frames
+            or not np.all(np.isfinite(values))
         ):
             values = None
     if values is not None:
@@ -719,7 +758,9 @@ def _parse_rows(lines: list[str], start: int, n_frames: int, n_channels: int, fr
         rows.append(row)
     if len(rows) < n_frames:
         raise InputError(
-            f"'Frames: {n_frames}' but only {len(rows)} motion rows follow (file truncated?)", where, frames_line
+            f"'Frames: {n_frames}' but only {len(rows)} motion rows follow (file truncated?)",
+            where,
+            frames_line,
         )
     return np.array(rows, dtype=float).reshape(n_frames, n_channels)
 
@@ -806,12 +847,18 @@ def write_bvh(
     lr = animation.local_rotations
     lt = animation.local_translations.copy()
     rest_t = skeleton.rest_translations.copy()
-    ls = animation.local_scales if animation.local_scales is not None else np.broadcast_to(skeleton.rest_scales, lt.shape)
+    ls = (
+        animation.local_scales
+        if animation.local_scales is not None
+        else np.broadcast_to(skeleton.rest_scales, lt.shape)
+    )
     site_scale = np.ones(n)
     if not (np.allclose(ls, 1.0, atol=1e-9) and np.allclose(skeleton.rest_scales, 1.0, atol=1e-9)):
         gs = _world_scales(parents, np.asarray(ls, dtype=float))
         rgs = _world_scales(parents, skeleton.rest_scales)
-        if np.any(np.ptp(gs, axis=-1) > 1e-9 * np.abs(gs).max()) or np.any(np.ptp(rgs, axis=-1) > 1e-9 * np.abs(rgs).max()):
+        if np.any(np.ptp(gs, axis=-1) > 1e-9 * np.abs(gs).max()) or np.any(
+            np.ptp(rgs, axis=-1) > 1e-9 * np.abs(rgs).max()
+        ):
             raise ValueError("BVH cannot store non-uniform scales: bake them into the skeleton first")
         child = parents >= 0
         lt[:, child] *= gs[:, parents[child], :1]
@@ -860,7 +907,12 @@ def write_bvh(
         ind = "\t" * depth
         if closing:
             for off in sites.get(j, ()):
-                header += [f"{ind}\tEnd Site", f"{ind}\t{{", f"{ind}\t\tOFFSET " + " ".join(fmt_num % v for v in off), f"{ind}\t}}"]
+                header += [
+                    f"{ind}\tEnd Site",
+                    f"{ind}\t{{",
+                    f"{ind}\t\tOFFSET " + " ".join(fmt_num % v for v in off),
+                    f"{ind}\t}}",
+                ]
             header.append(f"{ind}}}")
             continue
         chans = [f"{a.upper()}rotation" for a in orders[j]]
@@ -923,6 +975,19 @@ class PerformerPlan:
     conversion: BvhConversion
     description: str
 
+    def report(self) -> dict:
+        """The choices as a JSON-ready dict: ``joint_map`` (name), ``joints`` (performer joint ->
+        BVH joint), ``units``, ``scale`` (metres per file unit), ``up`` (the file's up axis) and
+        ``description``."""
+        return {
+            "joint_map": self.joint_map.name,
+            "joints": dict(self.joints),
+            "units": self.conversion.unit,
+            "scale": self.conversion.scale,
+            "up": self.conversion.up,
+            "description": self.description,
+        }
+
     def apply(self, bvh: BvhFile) -> PerformerMotion:
         """The 15-joint world positions of ``bvh`` (metres, Y up, grounded)."""
         lr, lt = bvh.local_transforms()
@@ -974,28 +1039,56 @@ def plan_performer(
     return PerformerPlan(joint_map=jm, joints=joints, indices=idx, conversion=conv, description=text)
 
 
+@overload
+def bvh_to_performer(
+    source: BvhFile | str | os.PathLike,
+    *,
+    joint_map: JointMap | Mapping | str | os.PathLike | None = ...,
+    scale: float | None = ...,
+    up: str | None = ...,
+    return_report: Literal[False] = ...,
+) -> PerformerMotion: ...
+
+
+@overload
+def bvh_to_performer(
+    source: BvhFile | str | os.PathLike,
+    *,
+    joint_map: JointMap | Mapping | str | os.PathLike | None = ...,
+    scale: float | None = ...,
+    up: str | None = ...,
+    return_report: Literal[True],
+) -> tuple[PerformerMotion, dict]: ...
+
+
 def bvh_to_performer(
     source: BvhFile | str | os.PathLike,
     *,
     joint_map: JointMap | Mapping | str | os.PathLike | None = None,
     scale: float | None = None,
     up: str | None = None,
-) -> PerformerMotion:
+    return_report: bool = False,
+) -> PerformerMotion | tuple[PerformerMotion, dict]:
     """A BVH file as the performer's 15 joints.
 
     Parameters
     ----------
     source : BvhFile or path
     joint_map, scale, up : see :func:`plan_performer`.
+    return_report : bool
+        Also return :meth:`PerformerPlan.report` (what was chosen, for the command line).
 
     Returns
     -------
     PerformerMotion
         positions of shape (n_frames, 15, 3): world positions in metres, Y up, grounded
         (:meth:`PerformerMotion.grounded`); fps and name from the file.
+    report : dict, only with ``return_report=True``
     """
     bvh = _as_bvh(source)
-    return plan_performer(bvh, joint_map=joint_map, scale=scale, up=up).apply(bvh)
+    plan = plan_performer(bvh, joint_map=joint_map, scale=scale, up=up)
+    motion = plan.apply(bvh)
+    return (motion, plan.report()) if return_report else motion
 
 
 #: Joint order of :func:`performer_to_bvh` skeletons (parents first).
@@ -1016,22 +1109,9 @@ PERFORMER_BVH_ORDER: tuple[str, ...] = (
     "r_knee",
     "r_foot",
 )
-_PARENT = {
-    "torso": None,
-    "neck": "torso",
-    "head": "neck",
-    "l_shoulder": "neck",
-    "l_elbow": "l_shoulder",
-    "l_hand": "l_elbow",
-    "r_shoulder": "neck",
-    "r_elbow": "r_shoulder",
-    "r_hand": "r_elbow",
-    "l_hip": "torso",
-    "l_knee": "l_hip",
-    "l_foot": "l_knee",
-    "r_hip": "torso",
-    "r_knee": "r_hip",
-    "r_foot": "r_knee",
+_PARENT: dict[str, str | None] = {
+    n: None if p < 0 else PERFORMER_JOINTS[p]
+    for n, p in zip(PERFORMER_JOINTS, PERFORMER_PARENTS, strict=True)
 }
 # rest direction of each limb bone (child -> its rest offset direction); T-pose facing +Z, left at +X
 _LIMB_DIRECTIONS = {
@@ -1053,14 +1133,18 @@ def _two_vector_frame(primary: np.ndarray, secondary: np.ndarray) -> np.ndarray:
     nx = np.linalg.norm(x, axis=-1, keepdims=True)
     # degenerate (secondary along primary): fall back to any perpendicular
     alt = np.cross(y, np.array([0.0, 0.0, 1.0]))
-    alt = np.where(np.linalg.norm(alt, axis=-1, keepdims=True) < 1e-6, np.cross(y, np.array([1.0, 0.0, 0.0])), alt)
+    alt = np.where(
+        np.linalg.norm(alt, axis=-1, keepdims=True) < 1e-6, np.cross(y, np.array([1.0, 0.0, 0.0])), alt
+    )
     x = np.where(nx < 1e-9, alt, x)
     x = x / np.maximum(np.linalg.norm(x, axis=-1, keepdims=True), 1e-12)
     z = np.cross(x, y)
     return quat.from_matrix(np.stack([x, y, z], axis=-1))
 
 
-def performer_to_bvh(motion: PerformerMotion, *, rigid_tol_m: float = 1e-6) -> tuple[Skeleton, SkeletalAnimation]:
+def performer_to_bvh(
+    motion: PerformerMotion, *, rigid_tol_m: float = 1e-6
+) -> tuple[Skeleton, SkeletalAnimation]:
     """Turn 15-joint positions into a rotational skeleton and animation that reproduce them.
 
     The skeleton (joint names = performer joint names, order :data:`PERFORMER_BVH_ORDER`) stands
@@ -1091,7 +1175,12 @@ def performer_to_bvh(motion: PerformerMotion, *, rigid_tol_m: float = 1e-6) -> t
     G["torso"] = _two_vector_frame(P["neck"] - P["torso"], P["l_hip"] - P["r_hip"])
     G["neck"] = _two_vector_frame(P["head"] - P["neck"], P["l_shoulder"] - P["r_shoulder"])
     G["head"] = G["neck"]
-    for chain in (("l_shoulder", "l_elbow", "l_hand"), ("r_shoulder", "r_elbow", "r_hand"), ("l_hip", "l_knee", "l_foot"), ("r_hip", "r_knee", "r_foot")):
+    for chain in (
+        ("l_shoulder", "l_elbow", "l_hand"),
+        ("r_shoulder", "r_elbow", "r_hand"),
+        ("l_hip", "l_knee", "l_foot"),
+        ("r_hip", "r_knee", "r_foot"),
+    ):
         for a, b in zip(chain[:-1], chain[1:], strict=True):
             parent = G[_PARENT[a]]
             d = quat.rotate(quat.conjugate(parent), P[b] - P[a])

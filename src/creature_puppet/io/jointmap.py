@@ -140,7 +140,14 @@ class JointMap:
         return np.array([pos[found[k]] for k in PERFORMER_JOINTS], dtype=np.int64)
 
 
-def _make(name: str, middle: dict[str, Sequence[str]], left: dict[str, Sequence[str]], lr: tuple[str, str], *, strip: bool = False) -> JointMap:
+def _make(
+    name: str,
+    middle: dict[str, Sequence[str]],
+    left: dict[str, Sequence[str]],
+    lr: tuple[str, str],
+    *,
+    strip: bool = False,
+) -> JointMap:
     """Build a map from middle joints and left-side templates (``{}`` replaced by the side word)."""
     c: dict[str, tuple[str, ...]] = {k: tuple(v) for k, v in middle.items()}
     for part, templates in left.items():
@@ -153,7 +160,11 @@ def _make(name: str, middle: dict[str, Sequence[str]], left: dict[str, Sequence[
 BUILTIN_JOINT_MAPS: dict[str, JointMap] = {
     "cmu_ccbase": _make(
         "cmu_ccbase",
-        {"head": ["CC_Base_Head"], "neck": ["CC_Base_NeckTwist01"], "torso": ["CC_Base_Spine01", "CC_Base_Waist"]},
+        {
+            "head": ["CC_Base_Head"],
+            "neck": ["CC_Base_NeckTwist01"],
+            "torso": ["CC_Base_Spine01", "CC_Base_Waist"],
+        },
         {
             "shoulder": ["CC_Base_{}_Upperarm"],
             "elbow": ["CC_Base_{}_Forearm"],
@@ -193,7 +204,11 @@ BUILTIN_JOINT_MAPS: dict[str, JointMap] = {
     ),
     "mixamo": _make(
         "mixamo",
-        {"head": ["mixamorig:Head"], "neck": ["mixamorig:Neck"], "torso": ["mixamorig:Spine1", "mixamorig:Spine"]},
+        {
+            "head": ["mixamorig:Head"],
+            "neck": ["mixamorig:Neck"],
+            "torso": ["mixamorig:Spine1", "mixamorig:Spine"],
+        },
         {
             "shoulder": ["mixamorig:{}Arm"],
             "elbow": ["mixamorig:{}ForeArm"],
@@ -265,11 +280,18 @@ def load_joint_map(path: str | os.PathLike) -> JointMap:
     for k, v in data.items():
         if k not in _PERFORMER_SET:
             raise InputError(
-                f"unknown performer joint {k!r} (expected: {', '.join(PERFORMER_JOINTS)})", path, lines.get(k), field=k
+                f"unknown performer joint {k!r} (expected: {', '.join(PERFORMER_JOINTS)})",
+                path,
+                lines.get(k),
+                field=k,
             )
-        ok = (isinstance(v, str) and v) or (isinstance(v, list) and v and all(isinstance(x, str) and x for x in v))
+        ok = (isinstance(v, str) and v) or (
+            isinstance(v, list) and v and all(isinstance(x, str) and x for x in v)
+        )
         if not ok:
-            raise InputError(f"expected a joint name or a list of names, got {v!r}", path, lines.get(k), field=k)
+            raise InputError(
+                f"expected a joint name or a list of names, got {v!r}", path, lines.get(k), field=k
+            )
     missing = [k for k in PERFORMER_JOINTS if k not in data]
     if missing:
         raise InputError(f"missing performer joint(s): {', '.join(missing)}", path)
@@ -365,10 +387,28 @@ def detect_joint_map(
 _WORDS = re.compile(r"[A-Z]+(?=[A-Z][a-z])|[A-Z]?[a-z]+|[A-Z]+|\d+")
 _LEFT = {"left", "l", "lft"}
 _RIGHT = {"right", "r", "rt", "rgt"}
-_AUX = {"twist", "roll", "share", "helper", "adj", "aux", "corrective", "nub", "end", "dummy", "null", "ik", "pole", "target"}
+_AUX = {
+    "twist",
+    "roll",
+    "share",
+    "helper",
+    "adj",
+    "aux",
+    "corrective",
+    "nub",
+    "end",
+    "dummy",
+    "null",
+    "ik",
+    "pole",
+    "target",
+}
 # (class, substrings of the side-free lower-case name) in order: the first class that matches wins
 _CLASSES: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("clavicle", ("clavicle", "collar", "clav", "scapula")),
+    ("head", ("head", "skull")),
+    ("neck", ("neck",)),
+    ("spine", ("spine", "chest", "torso", "waist", "abdomen", "abdom", "belly", "thorax", "trunk", "back")),
     ("toe", ("toe", "ball")),
     ("finger", ("thumb", "index", "middle", "ring", "pinky", "pinkie", "finger", "carpal")),
     ("elbow", ("forearm", "lowerarm", "elbow", "radius", "ulna")),
@@ -377,9 +417,6 @@ _CLASSES: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("hip", ("thigh", "upleg", "upperleg", "femur", "hip")),
     ("knee", ("calf", "knee", "shin", "lowerleg", "tibia", "leg")),
     ("foot", ("ankle", "foot")),
-    ("head", ("head", "skull")),
-    ("neck", ("neck",)),
-    ("spine", ("spine", "chest", "torso", "waist", "abdomen", "abdom", "belly", "back", "thorax", "trunk", "body")),
 )
 
 
@@ -465,7 +502,9 @@ def find_humanoid_joints(
             return None
         return min(cands, key=lambda j: (info[j][2], depth[j] if shallow else -depth[j], j))
 
-    def chain(side: str | None, end: str, mid: str, top: str, exclude: set[int]) -> list[tuple[int, int, int]]:
+    def chain(
+        side: str | None, end: str, mid: str, top: str, exclude: set[int]
+    ) -> list[tuple[int, int, int]]:
         out = []
         for e in sorted(of(end, side), key=lambda j: (info[j][2], depth[j], j)):
             if e in exclude:
@@ -521,7 +560,9 @@ def find_humanoid_joints(
         fwd /= max(np.linalg.norm(fwd), 1e-12)
         return up, fwd
 
-    feet_now = [found[k] for k in ("l_foot", "r_foot") if k in found] or [c[2] for c in unsided.get("leg", [])]
+    feet_now = [found[k] for k in ("l_foot", "r_foot") if k in found] or [
+        c[2] for c in unsided.get("leg", [])
+    ]
     dirs = frame_dirs(feet_now)
     for limb, end, mid, top in limbs:
         cands = unsided.get(limb, [])
@@ -535,7 +576,7 @@ def find_humanoid_joints(
             found[f"r_{top}"], found[f"r_{mid}"], found[f"r_{end}"] = rch
             notes.append(f"{limb} sides told by position (names carry no side)")
 
-    if "neck" in found and f"l_hip" in found and "r_hip" in found:
+    if "neck" in found and "l_hip" in found and "r_hip" in found:
         spine = [a for a in ancestors(found["neck"]) if info[a][1] == "spine" and info[a][0] is None]
         if not spine:
             hips_anc = set(ancestors(found["l_hip"])) & set(ancestors(found["r_hip"]))

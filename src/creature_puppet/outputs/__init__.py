@@ -1,0 +1,1 @@
+"""Outputs: pictures, previews, exports and streams (the only stage that imports UI or plotting packages)."""

@@ -1,0 +1,143 @@
+"""The command line: info, convert, demo, features, suggest-tags, train, explain-mapping, and bad input."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pygltflib
+import pytest
+
+from creature_puppet.cli import main
+from creature_puppet.io.performer import read_performer
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+CMU_WALK = "human/cmu/cmu_07_06_walk.bvh"
+BANDAI_WAVE = "human/bandai/dataset-2_wave-left-hand_normal_001.bvh"
+
+
+def run(capsys, *argv):
+    code = main([str(a) for a in argv])
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+def test_help_for_every_command():
+    for cmd in ["info", "convert", "demo", "features", "suggest-tags", "train", "explain-mapping"]:
+        r = subprocess.run([sys.executable, "-m", "creature_puppet.cli", cmd, "--help"], capture_output=True, text=True)
+        assert r.returncode == 0 and "usage: creature-puppet " + cmd in r.stdout
+
+
+@pytest.mark.parametrize("name", ["Fox.glb", "quaternius_Wolf.glb", "quaternius_Horse.glb", "quaternius_Spider.glb",
+                                  "quaternius_Velociraptor.glb", "RobotExpressive.glb"])
+def test_info_lists_the_manifest_animations_with_durations(capsys, data_root, manifest, name):
+    code, out, _ = run(capsys, "info", data_root / "characters" / name, "--json")
+    assert code == 0
+    info = json.loads(out)
+    entry = next(e for e in manifest if e["file"] == f"characters/{name}")
+    want = {a["name"]: a["duration_s"] for a in entry["animations"]}
+    got = {a["name"]: a["duration_s"] for a in info["animations"]}
+    assert set(got) == set(want)
+    for k in want:
+        assert abs(got[k] - want[k]) < 0.01
+    code, text, _ = run(capsys, "info", data_root / "characters" / name)
+    assert all(k in text for k in want) and "closed loop" in text
+
+
+def test_info_bvh_reports_units_up_and_height(capsys, data_root):
+    code, out, _ = run(capsys, "info", data_root / CMU_WALK, "--json")
+    info = json.loads(out)
+    assert code == 0 and info["frames"] == 209 and abs(info["fps"] - 60) < 0.1
+    assert info["units"] == "cm" and 1.2 < info["standing_height_m"] < 2.0
+    assert info["joint_map"] == "cmu_ccbase"
+
+
+def test_convert_bvh_to_json_csv_and_back_to_bvh(capsys, tmp_path, data_root):
+    src = data_root / BANDAI_WAVE
+    ref = read_performer(src)
+    for suffix in (".json", ".csv"):
+        out = tmp_path / f"wave{suffix}"
+        code, text, _ = run(capsys, "convert", src, out)
+        assert code == 0 and out.is_file() and "15-joint performer" in text
+        back = read_performer(out)
+        assert back.n_frames == ref.n_frames and np.abs(back.positions - ref.positions).max() < 1e-5
+    bvh = tmp_path / "wave.bvh"
+    assert run(capsys, "convert", tmp_path / "wave.json", bvh)[0] == 0
+    again = read_performer(bvh)
+    assert np.abs(again.positions - ref.positions).max() < 1e-4
+
+
+def test_convert_gltf_animation_to_bvh(capsys, tmp_path, data_root):
+    out = tmp_path / "fox_run.bvh"
+    code, text, _ = run(capsys, "convert", data_root / "characters/Fox.glb", out, "--animation", "Run")
+    assert code == 0 and "'Run'" in text
+    from creature_puppet.io.bvh import read_bvh
+
+    b = read_bvh(out)
+    assert b.n_frames == 35 and abs(1.0 / b.frame_time - 30.0) < 1e-6
+
+
+def test_demo_writes_a_glb_with_the_demo_animations(capsys, tmp_path):
+    code, out, _ = run(capsys, "demo", "--out", tmp_path)
+    assert code == 0 and "wrote" in out
+    g = pygltflib.GLTF2().load(str(tmp_path / "demo_creature.glb"))
+    assert {a.name for a in g.animations} == {"walk", "gallop", "range_of_motion"}
+    assert len(g.skins) == 1 and len(g.meshes) >= 1
+    assert read_performer(tmp_path / "demo_performer.json").n_frames > 100
+
+
+def test_features_command_writes_named_matrix(capsys, tmp_path, data_root):
+    out = tmp_path / "f.npz"
+    code, text, _ = run(capsys, "features", data_root / BANDAI_WAVE, "-o", out)
+    assert code == 0 and "2805 features" in text and "dot" in text
+    with np.load(out) as z:
+        assert z["X"].shape == (197, 2805) and len(z["names"]) == 2805
+
+
+def test_train_info_explain_and_suggest(capsys, tmp_path, data_root):
+    model = tmp_path / "demo.puppet"
+    code, out, err = run(capsys, "train", EXAMPLES / "demo.toml", "-o", model)
+    assert code == 0 and model.is_file() and "pose mapping" in err
+    code, out, _ = run(capsys, "info", model, "--json")
+    info = json.loads(out)
+    assert info["kind"] == "puppet model" and info["active_dofs"] > 20
+    code, out, _ = run(capsys, "explain-mapping", model, "--dof", "head.*")
+    assert code == 0 and "head.rx" in out and "E_MM" in out
+    code, out, _ = run(capsys, "suggest-tags", EXAMPLES / "fox.toml", "--data-root", data_root)
+    assert code == 0 and out.count(" = [") >= 20
+
+
+@pytest.mark.parametrize(
+    "content, suffix, message",
+    [
+        ("HIERARCHY\nROOT a\n{\n", ".bvh", "bad.bvh"),
+        ("glTF", ".glb", "bad.glb"),
+        ("{ nope", ".json", "bad.json:1"),
+        ("time,head_x\n0,1\n", ".csv", "bad.csv:1"),
+        ("not a zip", ".puppet", "bad.puppet"),
+    ],
+)
+def test_bad_input_is_one_line_and_exit_status_2(capsys, tmp_path, content, suffix, message):
+    p = tmp_path / f"bad{suffix}"
+    p.write_text(content)
+    code, out, err = run(capsys, "info", p)
+    assert code == 2
+    assert err.startswith("creature-puppet: error: ") and message in err and err.count("\n") == 1
+    assert "Traceback" not in err
+
+
+def test_missing_file_and_bad_spec_key(capsys, tmp_path):
+    code, _, err = run(capsys, "info", tmp_path / "nope.bvh")
+    assert code == 2 and "no such file" in err
+    spec = tmp_path / "s.toml"
+    spec.write_text('[character]\nfile = "demo:creature"\n[tags]\nhead = ["nose"]\n[[cyclic]]\nname="w"\nanimation="walk"\nperformer="demo:walk"\n')
+    code, _, err = run(capsys, "train", spec, "-o", tmp_path / "x.puppet")
+    assert code == 2 and "tags.head" in err and "nose" in err
+    assert not (tmp_path / "x.puppet").exists()
+
+
+def test_failed_convert_leaves_no_output(capsys, tmp_path, data_root):
+    out = tmp_path / "out.json"
+    code, _, err = run(capsys, "convert", data_root / "characters/Fox.glb", out)
+    assert code == 2 and not out.exists() and not list(tmp_path.iterdir())
