@@ -198,7 +198,8 @@ def cmd_features(args: argparse.Namespace) -> int:
     import numpy as np
 
     from .features.pose import PoseFeatureSpec, pose_features
-    from .io.performer import atomic_write, read_performer
+    from .io.files import atomic_write
+    from .io.performer import read_performer
 
     src = Path(args.file)
     motion = read_performer(src, fps=args.fps, joint_map=args.joint_map, scale=args.scale, up=args.up)
@@ -230,7 +231,7 @@ def cmd_suggest_tags(args: argparse.Namespace) -> int:
     text = format_tags(suggest_tags(design, n_markers=args.markers))
     header = f"# suggested by creature-puppet suggest-tags {args.spec}: review before use\n"
     if args.output:
-        from .io.performer import atomic_write
+        from .io.files import atomic_write
 
         with atomic_write(args.output) as f:
             f.write(header + text)

@@ -21,7 +21,7 @@ from ..core.character import Character, SkinnedMesh
 from ..core.errors import InputError
 from ..core.motion import SkeletalAnimation
 from ..core.skeleton import Skeleton
-from .performer import atomic_write
+from .files import atomic_write
 
 MODEL_FORMAT = "creature-puppet/model"
 MODEL_VERSION = 1

@@ -47,7 +47,6 @@ import binascii
 import json
 import os
 import struct
-import tempfile
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any, NamedTuple
@@ -61,6 +60,7 @@ from ..core.conventions import DEFAULT_FPS
 from ..core.errors import InputError
 from ..core.motion import SkeletalAnimation
 from ..core.skeleton import Skeleton, global_matrices
+from .files import write_bytes_atomic
 
 __all__ = ["gltf_summary", "read_gltf", "write_glb"]
 
@@ -1247,25 +1247,6 @@ def _append_animation(gltf: Any, blob: _Blob, skeleton: Skeleton, anim: Skeletal
     gltf.animations.append(pygltflib.Animation(name=name, samplers=samplers, channels=channels))
 
 
-def _write_atomic(path: Path, data: bytes) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-            f.flush()
-            os.fsync(f.fileno())
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
-
-
 def write_glb(
     path: str | os.PathLike[str],
     character: Character,
@@ -1344,4 +1325,4 @@ def write_glb(
     gltf.bufferViews = blob.views
     gltf.buffers = [pygltflib.Buffer(byteLength=len(data))]
     gltf.set_binary_blob(data)
-    _write_atomic(Path(path), b"".join(gltf.save_to_bytes()))
+    write_bytes_atomic(Path(path), b"".join(gltf.save_to_bytes()))

@@ -18,10 +18,6 @@ from __future__ import annotations
 import csv
 import json
 import math
-import os
-import tempfile
-from collections.abc import Iterator
-from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -29,6 +25,7 @@ import numpy as np
 from ..core.conventions import DEFAULT_FPS, N_PERFORMER_JOINTS, PERFORMER_JOINTS
 from ..core.errors import InputError
 from ..core.motion import PerformerMotion
+from .files import atomic_write
 
 FORMAT_NAME = "creature-puppet/performer"
 FORMAT_VERSION = 1
@@ -59,29 +56,6 @@ KINECT_V1_MAP: dict[str, str] = {
     "r_knee": "KneeRight",
     "r_foot": "AnkleRight",
 }
-
-
-@contextmanager
-def atomic_write(path: str | Path, mode: str = "w") -> Iterator:
-    """Open a temporary file beside ``path`` and move it over ``path`` only on success, so an
-    error never leaves a half-written output."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, mode, **({} if "b" in mode else {"encoding": "utf-8", "newline": ""})) as f:
-            yield f
-        # mkstemp makes the file private (0600); give it the permissions a plain open() would
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
 
 
 def resample_by_time(times: np.ndarray, positions: np.ndarray, fps: float) -> np.ndarray:

@@ -95,7 +95,7 @@ def render_character_png(path: str | Path, character: Character, local_rotations
                          local_translations: np.ndarray, *, camera: Camera | None = None, size_px=(640, 400),
                          title: str | None = None) -> None:
     """Write a PNG of the character in one pose (written to a temporary file, then moved)."""
-    from ..io.performer import atomic_write
+    from ..io.files import atomic_write
 
     camera = camera or Camera()
     fig, ax = _figure(size_px[0] / 100, size_px[1] / 100)
