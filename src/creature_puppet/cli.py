@@ -204,7 +204,7 @@ def cmd_features(args: argparse.Namespace) -> int:
     src = Path(args.file)
     motion = read_performer(src, fps=args.fps, joint_map=args.joint_map, scale=args.scale, up=args.up)
     spec = PoseFeatureSpec()
-    X = pose_features(motion.positions, motion.fps, spec, height_m=motion.standing_height())
+    X = pose_features(motion.positions, motion.fps, spec, height_m=motion.upright_height())
     families: dict[str, int] = {}
     for name in spec.names:
         fam = name.split("(")[0] if "(" in name else name.split(".")[1]

@@ -95,7 +95,7 @@ def test_dof_inactive_when_joint_never_moves():
     lr = quat.identity((n, 3))
     lr[:, 1] = quat.from_axis_angle(np.array([1.0, 0, 0]), np.linspace(0, 1, n))
     table = DofTable.for_skeleton(sk, [SkeletalAnimation("a", 30, lr, np.broadcast_to(sk.rest_translations, (n, 3, 3)))])
-    active = dict(zip(table.names, table.active))
+    active = dict(zip(table.names, table.active, strict=False))
     assert active["j1.rx"] and not active["j1.ry"] and not active["j0.rx"] and not active["j2.rz"]
 
 
@@ -146,7 +146,7 @@ def test_performer_rejects_bad_shapes():
 
 
 def test_performer_parents_are_the_spec_tree():
-    names = dict(zip(PERFORMER_JOINTS, PERFORMER_PARENTS))
+    names = dict(zip(PERFORMER_JOINTS, PERFORMER_PARENTS, strict=False))
     assert names["torso"] == -1
     assert PERFORMER_JOINTS[names["l_foot"]] == "l_knee"
     assert PERFORMER_JOINTS[names["l_shoulder"]] == "neck"

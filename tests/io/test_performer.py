@@ -124,3 +124,14 @@ def test_unknown_suffix_and_missing_file(tmp_path):
     p.write_text("hi")
     with pytest.raises(InputError, match="unknown performer format"):
         read_performer(p)
+
+
+def test_upright_height_does_not_depend_on_the_pose(data_root):
+    # one rig per dataset: every clip, hunched or dashing, gives the same upright height
+    for pattern, expect in (("human/bandai/dataset-1_dash_*.bvh", 1.30), ("human/bandai/dataset-1_walk_sad_*.bvh", 1.30),
+                            ("human/cmu/cmu_02_06_*.bvh", 1.58)):
+        for path in sorted(data_root.glob(pattern)):
+            m = read_performer(path)
+            assert abs(m.upright_height() - expect) < 0.03, path.name
+            # the percentile measure under-reads clips without an upright frame; this one does not
+            assert m.upright_height() >= m.standing_height() - 0.05

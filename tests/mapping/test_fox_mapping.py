@@ -26,7 +26,7 @@ def test_every_active_dof_is_mapped(fox):
     design, mapping, _ = fox
     active = set(np.flatnonzero(design.table.active).tolist())
     assert active == set(mapping.diagnostics)
-    for i, d in mapping.diagnostics.items():
+    for _i, d in mapping.diagnostics.items():
         assert np.isclose(d.beta.sum(), 1.0) and np.all(d.beta >= 0)
         assert 1 <= len(d.features) <= design.spec.parameters.max_candidates
         # candidates come from the DOF's tagged markers only

@@ -127,6 +127,12 @@ class PerformerMotion:
         """
         return standing_height(self.positions)
 
+    def upright_height(self) -> float:
+        """Head-joint height over the feet this body would have standing upright, metres:
+        ``LEG_TO_UPRIGHT_HEIGHT`` x the median leg length (hip-knee + knee-foot), which does not
+        depend on the pose (a hunched walk or a dash has no upright frame to measure)."""
+        return upright_height(self.positions)
+
     def scaled(self, factor: float) -> PerformerMotion:
         """Positions multiplied by ``factor`` (about the world origin)."""
         return replace(self, positions=self.positions * float(factor))
@@ -155,6 +161,23 @@ def standing_height(positions: np.ndarray) -> float:
     i = PERFORMER_INDEX
     feet = np.minimum(p[:, i["l_foot"], UP_AXIS], p[:, i["r_foot"], UP_AXIS])
     return float(np.percentile(p[:, i["head"], UP_AXIS] - feet, 95))
+
+
+#: Upright head-joint height over the feet per unit of leg length (hip-knee + knee-foot):
+#: 1.59 / 0.975 on the CMU (iClone CC_Base) rig and 1.30 / 0.801 on the Bandai-Namco rig.
+LEG_TO_UPRIGHT_HEIGHT = 1.62
+
+
+def upright_height(positions: np.ndarray) -> float:
+    """See :meth:`PerformerMotion.upright_height`; positions (n_frames, 15, 3)."""
+    p = np.asarray(positions, dtype=float)
+    i = PERFORMER_INDEX
+    legs = []
+    for side in ("l", "r"):
+        thigh = np.linalg.norm(p[:, i[f"{side}_hip"]] - p[:, i[f"{side}_knee"]], axis=-1)
+        shank = np.linalg.norm(p[:, i[f"{side}_knee"]] - p[:, i[f"{side}_foot"]], axis=-1)
+        legs.append(thigh + shank)
+    return float(LEG_TO_UPRIGHT_HEIGHT * np.median(np.concatenate(legs)))
 
 
 def ground_offset(positions: np.ndarray) -> float:

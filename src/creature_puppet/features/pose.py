@@ -264,9 +264,9 @@ def pose_features(
     positions : ndarray of shape (n_frames, 15, 3), metres, Y up, grounded.
     fps : frames per second.
     spec : the layout (default: all markers with kernels).
-    height_m : the performer's standing height (head joint over the feet, see
-        :func:`creature_puppet.core.motion.standing_height`); positions are scaled by
-        ``REFERENCE_HEIGHT_M * STANDING_RATIO / height_m``. Default: no scaling.
+    height_m : the performer's upright head-joint height over the feet (see
+        :meth:`creature_puppet.core.motion.PerformerMotion.upright_height`); positions are
+        scaled by ``REFERENCE_HEIGHT_M * STANDING_RATIO / height_m``. Default: no scaling.
 
     Returns
     -------

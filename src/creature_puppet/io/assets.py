@@ -133,7 +133,7 @@ def load_design_data(spec: PuppetSpec, data_root: str | Path | None = None) -> D
     character = load_character(spec.character, data_root, fps=fps)
     try:
         range_names = list(spec.character_range_animations) or list(character.animations)
-        for k, c in enumerate(spec.cyclic):
+        for c in spec.cyclic:
             character.animation(c.animation)
         for n in range_names:
             character.animation(n)

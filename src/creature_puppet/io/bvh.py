@@ -39,7 +39,6 @@ from __future__ import annotations
 
 import math
 import os
-import tempfile
 import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -54,6 +53,7 @@ from ..core.conventions import PERFORMER_INDEX, PERFORMER_JOINTS, PERFORMER_PARE
 from ..core.errors import InputError
 from ..core.motion import PerformerMotion, SkeletalAnimation
 from ..core.skeleton import Skeleton, forward_kinematics
+from .files import write_text_atomic
 from .jointmap import JointMap, detect_joint_map, get_joint_map
 
 __all__ = [
@@ -934,22 +934,7 @@ def write_bvh(
     header += ["MOTION", f"Frames: {animation.n_frames}", f"Frame Time: {1.0 / animation.fps:.9g}"]
     row_fmt = " ".join([fmt_num] * values.shape[1])
     text = "\n".join(header) + "\n" + "".join(row_fmt % tuple(r) + "\n" for r in values.tolist())
-    _atomic_write_text(Path(path), text)
-
-
-def _atomic_write_text(path: Path, text: str) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as f:
-            f.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
+    write_text_atomic(Path(path), text)
 
 
 # --------------------------------------------------------------------------------------------

@@ -366,7 +366,7 @@ def detect_joint_map(
             )
             if rest_positions is not None:
                 idx = np.array([names.index(found[k]) for k in PERFORMER_JOINTS])
-                note = _side_check(names, parents, np.asarray(rest_positions, dtype=float), idx)
+                note = _side_check(parents, np.asarray(rest_positions, dtype=float), idx)
                 if note:
                     text += "; " + note
             return jm, text
@@ -502,13 +502,9 @@ def find_humanoid_joints(
             return None
         return min(cands, key=lambda j: (info[j][2], depth[j] if shallow else -depth[j], j))
 
-    def chain(
-        side: str | None, end: str, mid: str, top: str, exclude: set[int]
-    ) -> list[tuple[int, int, int]]:
+    def chain(side: str | None, end: str, mid: str, top: str) -> list[tuple[int, int, int]]:
         out = []
         for e in sorted(of(end, side), key=lambda j: (info[j][2], depth[j], j)):
-            if e in exclude:
-                continue
             m = pick(of(mid, side, ancestors(e)), shallow=True)
             if m is None:
                 continue
@@ -530,11 +526,11 @@ def find_humanoid_joints(
     unsided: dict[str, list[tuple[int, int, int]]] = {}
     for limb, end, mid, top in limbs:
         for s in ("l", "r"):
-            c = chain(s, end, mid, top, set())
+            c = chain(s, end, mid, top)
             if c:
                 found[f"{s}_{top}"], found[f"{s}_{mid}"], found[f"{s}_{end}"] = c[0]
         if f"l_{top}" not in found and f"r_{top}" not in found:
-            unsided[limb] = chain(None, end, mid, top, set())
+            unsided[limb] = chain(None, end, mid, top)
     heads = [h for h in of("head", None) if of("neck", None, ancestors(h))]
     head = pick(heads, shallow=True)
     if head is not None:
@@ -596,13 +592,13 @@ def find_humanoid_joints(
             "(no built-in joint map fits and the names are not recognised): give a joint map file"
         )
     if pos is not None:
-        note = _side_check(names, parents, pos, np.array([found[k] for k in PERFORMER_JOINTS]))
+        note = _side_check(parents, pos, np.array([found[k] for k in PERFORMER_JOINTS]))
         if note:
             notes.append(note)
     return found, notes
 
 
-def _side_check(names: Sequence[str], parents: np.ndarray, pos: np.ndarray, idx: np.ndarray) -> str:
+def _side_check(parents: np.ndarray, pos: np.ndarray, idx: np.ndarray) -> str:
     """A warning when the joints mapped to the left lie on the body's right (mirrored data), judged
     with forward = feet -> toes; empty when fine or when it cannot be judged."""
     k = {name: i for i, name in enumerate(PERFORMER_JOINTS)}

@@ -24,9 +24,9 @@ from .svr import SvrPoseMapping, design_svr_mapping
 
 def performer_features(motion: PerformerMotion, spec: PoseFeatureSpec, fps: float) -> np.ndarray:
     """Pose features of a performer clip at the internal rate, height-normalised by the clip's
-    own standing height; shape (n_frames, spec.n_features)."""
+    own upright height (from its leg length); shape (n_frames, spec.n_features)."""
     m = motion if abs(motion.fps - fps) < 1e-9 else motion.resample(fps)
-    return pose_features(m.positions, m.fps, spec, height_m=m.standing_height())
+    return pose_features(m.positions, m.fps, spec, height_m=m.upright_height())
 
 
 def dof_directions(skeleton: Skeleton, table: DofTable, eps: float = 1e-3) -> np.ndarray:

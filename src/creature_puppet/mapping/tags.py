@@ -158,7 +158,7 @@ def suggest_tags(design: DesignData, *, n_markers: int = 2, motion_weight: float
         d = np.linalg.norm((perf_p - where) * np.array([1.0, 1.0, 0.3]), axis=1)
         place = np.exp(-(d**2) / 0.5)
         side = _side(where[0])
-        for m, name in enumerate(PERFORMER_JOINTS):
+        for m, _name in enumerate(PERFORMER_JOINTS):
             if side != 0 and _side(perf_p[m, 0]) == -side:
                 place[m] = 0.0
         has_motion = motion[g].max() > 0
