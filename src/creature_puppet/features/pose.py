@@ -81,6 +81,10 @@ def _grandparents() -> np.ndarray:
     return gp
 
 
+_GP = _grandparents()
+_PARENTS_OR_ROOT = np.where(PERFORMER_PARENTS < 0, _ROOT, PERFORMER_PARENTS)
+
+
 @dataclass(frozen=True)
 class PoseFeatureSpec:
     """The declared layout of the pose feature matrix.
@@ -180,6 +184,18 @@ def facing_frame(positions: np.ndarray) -> np.ndarray:
     return quat.from_yaw(-heading_from_positions(positions))
 
 
+def _to_facing(v: np.ndarray, cos_h: np.ndarray, sin_h: np.ndarray) -> np.ndarray:
+    """Rotate vectors (n, ..., 3) about +Y by minus the heading whose cosine and sine are (n,)."""
+    shape = (-1,) + (1,) * (v.ndim - 2)
+    c = cos_h.reshape(shape)
+    s = sin_h.reshape(shape)
+    out = np.empty_like(v)
+    out[..., 0] = c * v[..., 0] - s * v[..., 2]
+    out[..., 1] = v[..., 1]
+    out[..., 2] = s * v[..., 0] + c * v[..., 2]
+    return out
+
+
 def base_features(positions: np.ndarray, fps: float, *, ground_height: float = 0.0,
                   origin: np.ndarray | None = None) -> np.ndarray:
     """The 38 base features of every marker.
@@ -198,21 +214,22 @@ def base_features(positions: np.ndarray, fps: float, *, ground_height: float = 0
     """
     p = np.asarray(positions, dtype=float)
     n = p.shape[0]
-    to_local = facing_frame(p)[:, None, :]  # (n, 1, 4)
+    h = heading_from_positions(p)
+    ch, sh = np.cos(h), np.sin(h)
     if origin is None:
         origin = np.array([p[0, _ROOT, 0], ground_height, p[0, _ROOT, 2]])
-    parents = np.where(PERFORMER_PARENTS < 0, _ROOT, PERFORMER_PARENTS)
+    parents = _PARENTS_OR_ROOT
 
     pos_rel = p - origin
-    pos = quat.rotate(to_local, pos_rel)
+    pos = _to_facing(pos_rel, ch, sh)
     pos[..., 1] = p[..., 1] - ground_height
     root_vec = p - p[:, _ROOT : _ROOT + 1]
-    root_pos = quat.rotate(to_local, root_vec)
+    root_pos = _to_facing(root_vec, ch, sh)
     root_dist = np.linalg.norm(root_vec, axis=-1)
-    disp_parent = quat.rotate(to_local, p - p[:, parents])
+    disp_parent = _to_facing(p - p[:, parents], ch, sh)
     height = p[..., 1] - ground_height
     # joint angle at the parent: between the bone parent->joint and parent->grandparent
-    gp = _grandparents()
+    gp = _GP
     bone = p - p[:, parents]
     up_ref = np.broadcast_to(np.array([0.0, 1.0, 0.0]), bone.shape)
     other = np.where((gp >= 0)[None, :, None], p[:, np.maximum(gp, 0)] - p[:, parents], up_ref)
@@ -222,7 +239,7 @@ def base_features(positions: np.ndarray, fps: float, *, ground_height: float = 0
     cos[:, _ROOT] = root_bone[:, 1] / np.maximum(np.linalg.norm(root_bone, axis=-1), 1e-9)
     angle = np.arccos(np.clip(cos, -1.0, 1.0))
     ee_vec = p[:, :, None, :] - p[:, None, _EE, :]  # (n, 15, 5, 3)
-    disp_ee = quat.rotate(to_local[:, :, None, :], ee_vec)
+    disp_ee = _to_facing(ee_vec, ch, sh)
     dist_ee = np.linalg.norm(ee_vec, axis=-1)
     vel_w = np.zeros_like(p)
     if n > 1:
@@ -232,8 +249,8 @@ def base_features(positions: np.ndarray, fps: float, *, ground_height: float = 0
     if n > 2:
         acc_w[1:] = (vel_w[1:] - vel_w[:-1]) * fps
         acc_w[:2] = acc_w[2]
-    vel = quat.rotate(to_local, vel_w) * TIME_SCALE_S
-    acc = quat.rotate(to_local, acc_w) * TIME_SCALE_S**2
+    vel = _to_facing(vel_w, ch, sh) * TIME_SCALE_S
+    acc = _to_facing(acc_w, ch, sh) * TIME_SCALE_S**2
     cols = [pos, root_pos, disp_parent, root_dist[..., None], height[..., None], angle[..., None],
             disp_ee.reshape(n, N_PERFORMER_JOINTS, 15), dist_ee, vel, acc]
     out = np.concatenate(cols, axis=-1)
