@@ -1,0 +1,168 @@
+"""Exports of a puppeted performance: the creature's animation as .glb or .bvh, the per-frame
+report as JSON, and a side-by-side preview (performer | creature) as an animated GIF or PNG."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from ..core.character import Character
+from ..core.errors import InputError
+from ..core.motion import SkeletalAnimation, local_from_dofs
+from ..io.files import atomic_write
+from ..runtime.puppeteer import NON_CYCLIC, Performance, apply_root_motion
+
+
+def performance_animation(model, perf: Performance, name: str = "puppet") -> SkeletalAnimation:
+    """The performance as a skeletal animation of the model's character, root travel included."""
+    sk = model.character.skeleton
+    lr, lt = local_from_dofs(sk, model.table, perf.dofs)
+    lr, lt = apply_root_motion(sk.parents, lr, lt, perf.root_position, perf.root_yaw)
+    return SkeletalAnimation(name=name, fps=perf.fps, local_rotations=lr, local_translations=lt)
+
+
+def write_glb_performance(path: str | Path, model, perf: Performance) -> None:
+    """The creature with its mesh and the puppeted animation as a .glb (with the designed
+    cycles beside it, so a user can compare)."""
+    from ..io.gltf import write_glb
+
+    anim = performance_animation(model, perf)
+    c = model.character
+    animations = {"puppet": anim, **c.animations}
+    write_glb(path, Character(name=c.name, skeleton=c.skeleton, meshes=c.meshes, animations=c.animations), animations)
+
+
+def write_bvh_performance(path: str | Path, model, perf: Performance) -> None:
+    """The puppeted animation of the creature's skeleton as BVH."""
+    from ..io.bvh import write_bvh
+
+    write_bvh(path, model.character.skeleton, performance_animation(model, perf))
+
+
+def performance_report(model, perf: Performance) -> dict:
+    """Per frame: recognised class, graph vertex, how many DOFs come from the graph, the step
+    time; plus which DOFs each cyclic motion takes from the graph, and a summary."""
+    from ..runtime.puppeteer import Puppeteer
+
+    masks = Puppeteer(model)._graph_masks
+    names = model.table.names
+    by_motion = {m: [names[i] for i in np.flatnonzero(masks[k])] for k, m in enumerate(model.cyclic)}
+    w = perf.from_graph
+    frames = [
+        {
+            "frame": k,
+            "t": round(k / perf.fps, 4),
+            "class": perf.labels[k],
+            "vertex": int(perf.vertices[k]),
+            "graph_dofs": int(np.count_nonzero(w[k] > 0.5)),
+            "fading_dofs": int(np.count_nonzero((w[k] > 1e-6) & (w[k] < 1 - 1e-6))),
+            "step_ms": round(float(perf.step_s[k]) * 1e3, 4),
+        }
+        for k in range(perf.n_ticks)
+    ]
+    labels, counts = np.unique(np.array(perf.labels), return_counts=True)
+    return {
+        "format": "creature-puppet/run-report",
+        "version": 1,
+        "model": model.name,
+        "fps": perf.fps,
+        "n_frames": perf.n_ticks,
+        "n_dofs": model.table.n_dofs,
+        "classes": [NON_CYCLIC, *model.cyclic],
+        "graph_dofs_by_motion": by_motion,
+        "other_dofs": "every active DOF not taken from the graph comes from the pose mapping; on non_cyclic all do",
+        "summary": {
+            "class_frames": {str(k): int(v) for k, v in zip(labels, counts, strict=True)},
+            "step_ms_median": round(float(np.median(perf.step_s)) * 1e3, 4),
+            "step_ms_p99": round(float(np.percentile(perf.step_s, 99)) * 1e3, 4),
+            "distance_travelled": round(float(np.sum(np.linalg.norm(np.diff(perf.root_position, axis=0), axis=1))), 4),
+        },
+        "frames": frames,
+    }
+
+
+def write_report(path: str | Path, model, perf: Performance) -> None:
+    """Write :func:`performance_report` as JSON."""
+    with atomic_write(path) as f:
+        json.dump(performance_report(model, perf), f, indent=1)
+
+
+def _preview_frames(model, perf: Performance, *, size_px=(720, 360), every: int = 1, first_frame: int = 0):
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    from .render import Camera, _fit, draw_mesh, draw_performer, skinned_vertices
+
+    anim = performance_animation(model, perf)
+    cam = Camera(azimuth_deg=35.0, elevation_deg=12.0)
+    R = cam.rotation()
+    c = model.character
+    # fixed framing: the creature in place (its own travel is shown by a moving floor mark)
+    lr0 = anim.local_rotations.copy()
+    lt0 = anim.local_translations.copy()
+    roots = np.flatnonzero(c.skeleton.parents < 0)
+    lt0[:, roots] -= perf.root_position[:, None, :]
+    sample = skinned_vertices(c, lr0[0], lt0[0])
+    v = np.concatenate(sample) @ R.T
+    c_lo, c_hi = v[:, :2].min(0), v[:, :2].max(0)
+    c_size = float((c_hi - c_lo).max())
+    perf_pts = perf.performer.reshape(-1, 3) @ R.T
+    p_lo, p_hi = perf_pts[:, :2].min(0), perf_pts[:, :2].max(0)
+    p_scale = c_size / max(float((p_hi - p_lo).max()), 1e-9)
+    gap = 0.25 * c_size
+    c_center = (c_lo + c_hi) / 2
+    left_x, right_x = -0.7 * c_size, 0.7 * c_size
+    feet_y = min(float(c_lo[1]), float(p_lo[1] * p_scale))
+    top_y = max(float(c_hi[1]), float(p_hi[1] * p_scale))
+    lo = np.array([left_x - 0.75 * c_size, feet_y - 0.1 * c_size])
+    hi = np.array([right_x + 0.75 * c_size, top_y + 0.25 * c_size])
+    fig = plt.figure(figsize=(size_px[0] / 100, size_px[1] / 100), dpi=100)
+    for k in range(0, perf.n_ticks, every):
+        fig.clf()
+        ax = fig.add_axes((0, 0, 1, 1))
+        ax.set_axis_off()
+        ax.set_aspect("equal")
+        torso = perf.performer[k, 2]
+        pts = perf.performer[k] - np.array([torso[0], 0.0, torso[2]])  # in place, height kept
+        draw_performer(ax, pts, cam, offset=(left_x, 0.0), scale=p_scale)
+        draw_mesh(ax, c, skinned_vertices(c, lr0[k], lt0[k]), cam, offset=(right_x - c_center[0], 0.0))
+        _fit(ax, lo, hi, size_px)
+        label = perf.labels[k]
+        n = k + first_frame
+        ax.text(0.02, 0.95, f"performer   frame {n}   {n / perf.fps:5.2f} s", transform=ax.transAxes, fontsize=10, va="top")
+        ax.text(0.55, 0.95, f"{model.name}: {label}   vertex {perf.vertices[k]}", transform=ax.transAxes, fontsize=10,
+                va="top", color="#a04000" if label != NON_CYCLIC else "#2c5d8a")
+        fig.canvas.draw()
+        yield np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()
+    plt.close(fig)
+
+
+def write_preview(path: str | Path, model, perf: Performance, *, fps: float = 15.0, size_px=(720, 360)) -> int:
+    """A side-by-side preview, performer | creature: ``.gif`` (animated, at ``fps``) or ``.png``
+    (the middle frame). Returns the number of frames drawn."""
+    from PIL import Image
+
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix not in (".gif", ".png"):
+        raise InputError(f"preview format {suffix!r} not supported (use .gif or .png)", path)
+    if suffix == ".png":
+        mid = perf.n_ticks // 2
+        sub = Performance(perf.fps, perf.dofs[mid:mid + 1], perf.root_position[mid:mid + 1], perf.root_yaw[mid:mid + 1],
+                          perf.labels[mid:mid + 1], perf.vertices[mid:mid + 1], perf.from_graph[mid:mid + 1],
+                          perf.step_s[mid:mid + 1], perf.performer[mid:mid + 1])
+        img = next(_preview_frames(model, sub, size_px=size_px, first_frame=mid))
+        with atomic_write(path, "wb") as f:
+            Image.fromarray(img).save(f, format="PNG")
+        return 1
+    every = max(1, int(round(perf.fps / fps)))
+    frames = [Image.fromarray(a).convert("P", palette=Image.ADAPTIVE, colors=64)
+              for a in _preview_frames(model, perf, size_px=size_px, every=every)]
+    with atomic_write(path, "wb") as f:
+        frames[0].save(f, format="GIF", save_all=True, append_images=frames[1:], duration=int(1000 * every / perf.fps),
+                       loop=0, optimize=True)
+    return len(frames)
