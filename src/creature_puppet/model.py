@@ -11,7 +11,7 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from . import __version__
 from .config import MappingWeights, Parameters
@@ -21,6 +21,10 @@ from .core.motion import DofTable
 from .io import archive
 from .mapping.feature_mapping import PoseMapping
 from .mapping.svr import SvrPoseMapping
+
+if TYPE_CHECKING:
+    from .classify.classifier import MotionClassifier
+    from .graph.motion_graph import MotionGraph
 
 
 @dataclass(frozen=True, eq=False)
@@ -37,6 +41,8 @@ class PuppetModel:
     cyclic : dict of str -> str — cyclic motion name -> character animation name.
     spec_text : str — the spec file the model was trained from.
     design : dict — design-phase facts and times (seconds per stage).
+    classifier : MotionClassifier or None — cyclic motions vs ``non_cyclic``, per unit.
+    graph : MotionGraph or None — the character motion graph over the cyclic animations.
     """
 
     name: str
@@ -47,6 +53,8 @@ class PuppetModel:
     cyclic: dict[str, str]
     spec_text: str = ""
     design: dict[str, Any] = field(default_factory=dict)
+    classifier: MotionClassifier | None = None
+    graph: MotionGraph | None = None
 
 
 def _parameters_to_dict(p: Parameters) -> dict:
@@ -66,6 +74,12 @@ def save_model(path: str | Path, model: PuppetModel) -> None:
     map_meta, map_arrays = model.mapping.to_arrays()
     arrays.update(dof_arrays)
     arrays.update(map_arrays)
+    extra: dict[str, Any] = {}
+    for key, part in (("classifier", model.classifier), ("graph", model.graph)):
+        if part is not None:
+            part_meta, part_arrays = part.to_arrays(prefix=f"{key}/")
+            extra[key] = part_meta
+            arrays.update(part_arrays)
     meta = {
         "creature_puppet_version": __version__,
         "name": model.name,
@@ -76,6 +90,7 @@ def save_model(path: str | Path, model: PuppetModel) -> None:
         "mapping": map_meta,
         "design": model.design,
         "spec_text": model.spec_text,
+        **extra,
     }
     archive.write_archive(path, meta, arrays)
 
@@ -94,6 +109,15 @@ def load_model(path: str | Path) -> PuppetModel:
             mapping = SvrPoseMapping.from_arrays(meta["mapping"], arrays)
         else:
             raise InputError(f"unknown mapping kind {kind!r}", src, field="mapping.kind")
+        classifier = graph = None
+        if "classifier" in meta:
+            from .classify.classifier import MotionClassifier
+
+            classifier = MotionClassifier.from_arrays(meta["classifier"], arrays, prefix="classifier/")
+        if "graph" in meta:
+            from .graph.motion_graph import MotionGraph
+
+            graph = MotionGraph.from_arrays(meta["graph"], arrays, prefix="graph/")
         return PuppetModel(
             name=meta["name"],
             character=character,
@@ -103,6 +127,8 @@ def load_model(path: str | Path) -> PuppetModel:
             cyclic=dict(meta["cyclic"]),
             spec_text=meta.get("spec_text", ""),
             design=meta.get("design", {}),
+            classifier=classifier,
+            graph=graph,
         )
     except KeyError as e:
         raise InputError(f"model.json lacks {e}", src) from None

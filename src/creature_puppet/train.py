@@ -43,6 +43,24 @@ def train(
     say(f"  {len(getattr(mapping, 'diagnostics', {}) or getattr(mapping, 'dofs', {}))} DOFs mapped "
         f"({times['pose_mapping_s']:.2f} s)")
 
+    t = time.perf_counter()
+    say("motion classifier ...")
+    from .classify.training import design_classifier
+
+    classifier, clf_report = design_classifier(design)
+    times["classifier_s"] = time.perf_counter() - t
+    say(f"  classes {', '.join(map(str, classifier.classes_))} ({times['classifier_s']:.2f} s)")
+
+    t = time.perf_counter()
+    say("motion graph ...")
+    from .graph.motion_graph import build_motion_graph
+
+    graph, graph_report = build_motion_graph(design)
+    times["graph_s"] = time.perf_counter() - t
+    n_syn = int(sum(1 for s in graph_report.get("synthetic", [])))
+    say(f"  {graph.range_starts.size} vertices ({n_syn} synthetic) ({times['graph_s']:.2f} s)")
+
+    speeds = gait_speeds(design)
     keep = list(dict.fromkeys(c.animation for c in spec.cyclic))
     char = design.character
     anims = {char.animation(n).name: char.animation(n) for n in keep}
@@ -62,5 +80,41 @@ def train(
             "performer_periods_s": md.performer_periods_s,
             "character_periods_frames": md.character_periods_frames,
             "character_file": spec.character,
+            "gait_speeds": speeds,
+            "classifier": _jsonable(clf_report),
+            "graph": _jsonable(graph_report),
         },
+        classifier=classifier,
+        graph=graph,
     )
+
+
+def gait_speeds(design) -> dict[str, float]:
+    """Body speed (character units per second) each cyclic animation implies: its root's own
+    travel plus the backward speed of its planted feet (see features.gait.body_speed)."""
+    from .features.gait import body_speed, contact_joints
+
+    out: dict[str, float] = {}
+    sk = design.character.skeleton
+    for pair, motion, _ in design.cyclic:
+        if pair.name in out:
+            continue
+        p = motion.global_positions(sk)
+        feet = contact_joints(sk, p)
+        out[pair.name] = abs(body_speed(p, feet, motion.fps)) if feet.size else 0.0
+    return out
+
+
+def _jsonable(x):
+    """Reports as plain JSON values (numpy scalars and arrays converted)."""
+    import numpy as np
+
+    if isinstance(x, dict):
+        return {str(k): _jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_jsonable(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return x.tolist()
+    if isinstance(x, np.generic):
+        return x.item()
+    return x

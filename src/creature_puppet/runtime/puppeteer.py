@@ -15,14 +15,18 @@ from dataclasses import dataclass
 from time import perf_counter
 
 import numpy as np
+from threadpoolctl import ThreadpoolController
 
+from ..classify.units import window_features
 from ..core import quat
+from ..graph.motion_graph import next_vertex, start_vertex
 from ..core.conventions import N_PERFORMER_JOINTS
 from ..core.motion import heading_from_positions, local_from_dofs, upright_height
 from ..features.online import FeatureEvaluator
 from ..features.pose import reference_scale
 
 NON_CYCLIC = "non_cyclic"
+_BLAS = ThreadpoolController()
 
 
 @dataclass
@@ -140,7 +144,10 @@ class Puppeteer:
         self._root[:] = 0.0
         self._yaw = None
         self._speed = 0.0
-        self._vertex = 0 if self.graph is not None else -1
+        if self.graph is not None:
+            self._vertex = int(start_vertex(self.graph, 0))
+        else:
+            self._vertex = -1
         self._vframe = 0
         self._state = None
 
@@ -172,6 +179,12 @@ class Puppeteer:
 
     # ------------------------------------------------------------------ one tick
     def _tick(self, frame: np.ndarray, t: float) -> None:
+        # one BLAS thread: waking a parked thread pool costs milliseconds per call (p99 6.9 ms
+        # -> 0.5 ms on the demo), far more than these small products gain from threads
+        with _BLAS.limit(limits=1, user_api="blas"):
+            self._tick_body(frame, t)
+
+    def _tick_body(self, frame: np.ndarray, t: float) -> None:
         t_start = perf_counter()
         self.tick += 1
         if self._scale is None:
@@ -221,8 +234,6 @@ class Puppeteer:
         return self.model.mapping.predict(full[None])[0]
 
     def _classify(self, window: np.ndarray) -> None:
-        from ..classify.units import window_features
-
         feats = window_features(window / self._scale, self.fps, height_m=self.performer_height_m)
         label, proba = self.classifier.predict_unit(feats)
         self._label = label
@@ -230,8 +241,6 @@ class Puppeteer:
         self._label_index = self.motion_names.index(label) if label in self.motion_names else -1
 
     def _advance_graph(self) -> None:
-        from ..graph import next_vertex
-
         g = self.graph
         self._vframe += 1
         if self._vframe >= g.vertex_length(self._vertex):
