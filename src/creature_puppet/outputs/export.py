@@ -113,7 +113,6 @@ def _preview_frames(model, perf: Performance, *, size_px=(720, 360), every: int 
     perf_pts = perf.performer.reshape(-1, 3) @ R.T
     p_lo, p_hi = perf_pts[:, :2].min(0), perf_pts[:, :2].max(0)
     p_scale = c_size / max(float((p_hi - p_lo).max()), 1e-9)
-    gap = 0.25 * c_size
     c_center = (c_lo + c_hi) / 2
     left_x, right_x = -0.7 * c_size, 0.7 * c_size
     feet_y = min(float(c_lo[1]), float(p_lo[1] * p_scale))

@@ -19,11 +19,11 @@ from threadpoolctl import ThreadpoolController
 
 from ..classify.units import window_features
 from ..core import quat
-from ..graph.motion_graph import next_vertex, start_vertex
 from ..core.conventions import N_PERFORMER_JOINTS
 from ..core.motion import heading_from_positions, local_from_dofs, upright_height
 from ..features.online import FeatureEvaluator
 from ..features.pose import reference_scale
+from ..graph.motion_graph import next_vertex, start_vertex
 
 NON_CYCLIC = "non_cyclic"
 _BLAS = ThreadpoolController()
