@@ -165,31 +165,122 @@ def cmd_convert(args: argparse.Namespace) -> int:
     return 0
 
 
+# ---------------------------------------------------------------- run
+def _write_run_outputs(model, perf, args) -> list[str]:
+    from .outputs.export import write_bvh_performance, write_glb_performance, write_preview, write_report
+
+    written = []
+    write_glb_performance(args.output, model, perf)
+    written.append(f"{args.output}  (the creature with the puppeted animation 'puppet' and its designed cycles)")
+    if args.bvh:
+        write_bvh_performance(args.bvh, model, perf)
+        written.append(f"{args.bvh}  (the puppeted animation as BVH)")
+    if args.report:
+        write_report(args.report, model, perf)
+        written.append(f"{args.report}  (per frame: class, graph vertex, DOF sources, step time)")
+    if args.preview:
+        n = write_preview(args.preview, model, perf)
+        written.append(f"{args.preview}  (side-by-side preview, {n} frames)")
+    return written
+
+
+def _summary(perf) -> str:
+    import numpy as np
+
+    labels, counts = np.unique(np.array(perf.labels), return_counts=True)
+    share = ", ".join(f"{lab} {c / perf.n_ticks:.0%}" for lab, c in zip(labels, counts, strict=True))
+    return (f"{perf.n_ticks} frames at {perf.fps:g} fps: {share}; step median {np.median(perf.step_s) * 1e3:.3f} ms, "
+            f"p99 {np.percentile(perf.step_s, 99) * 1e3:.3f} ms")
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    from .io.performer import read_performer
+    from .model import load_model
+    from .runtime import run_performance
+
+    model = load_model(args.model)
+    motion = read_performer(args.input, joint_map=args.joint_map, scale=args.scale, up=args.up)
+    perf = run_performance(model, motion, performer_height_m=args.height)
+    print(f"{args.input}: " + _summary(perf))
+    for line in _write_run_outputs(model, perf, args):
+        print(f"wrote {line}")
+    return 0
+
+
 # ---------------------------------------------------------------- demo
 def cmd_demo(args: argparse.Namespace) -> int:
-    from .demo import demo_character, demo_performer
-    from .io.gltf import write_glb
+    from .demo import DEMO_SPEC, demo_performer
     from .io.performer import write_performer
+    from .model import save_model
+    from .runtime import run_performance
+    from .train import train
 
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    character = demo_character(fps=30.0)
+    print(f"training the demo creature from {DEMO_SPEC.name} (embedded, procedural: no data files) ...")
+    model = train(DEMO_SPEC, progress=lambda m: print("  " + m))
+    model_path = out / "demo.puppet"
+    save_model(model_path, model)
     performer = demo_performer(fps=30.0)
-    glb = out / "demo_creature.glb"
-    write_glb(glb, character)
-    perf = out / "demo_performer.json"
-    write_performer(perf, performer)
-    bvh = out / "demo_performer.bvh"
-    write_performer(bvh, performer)
-    print(f"demo creature: {character.skeleton.n_joints} joints, "
-          f"{sum(m.n_vertices for m in character.meshes)} vertices, animations: "
-          + ", ".join(f"{a.name} ({a.duration_s:.2f} s)" for a in character.animations.values()))
-    print(f"demo performer: {performer.n_frames} frames at {performer.fps:g} fps "
-          f"({', '.join(dict.fromkeys(performer.labels or ()))})")
-    print(f"wrote {glb}")
-    print(f"wrote {perf}")
-    print(f"wrote {bvh}")
-    print(f"open {glb} in Blender (File > Import > glTF 2.0) or any glTF viewer to see the creature's cycles.")
+    perf_path = out / "demo_performer.json"
+    write_performer(perf_path, performer)
+    segments = " -> ".join(dict.fromkeys(performer.labels or ()))
+    print(f"running the demo performance ({segments}, {performer.duration_s:.1f} s) ...")
+    perf = run_performance(model, performer)
+    print("  " + _summary(perf))
+    ns = argparse.Namespace(output=out / "demo_puppet.glb", bvh=out / "demo_puppet.bvh", report=out / "demo_report.json",
+                            preview=out / "demo_preview.gif")
+    print(f"wrote {model_path}  (the trained model)")
+    print(f"wrote {perf_path}  (the performer)")
+    for line in _write_run_outputs(model, perf, ns):
+        print(f"wrote {line}")
+    print(f"Open {ns.output} in Blender (File > Import > glTF 2.0) or any glTF viewer, or look at {ns.preview}.")
+    return 0
+
+
+# ---------------------------------------------------------------- inspect a model
+def cmd_graph(args: argparse.Namespace) -> int:
+    from .graph import graph_to_json
+    from .graph.plot import plot_motion_graph
+    from .model import load_model
+
+    model = load_model(args.model)
+    if model.graph is None:
+        raise InputError("has no motion graph", args.model)
+    if args.json:
+        print(json.dumps(graph_to_json(model.graph), indent=1))
+    if args.output:
+        plot_motion_graph(model.graph, args.output, title=model.name)
+        print(f"wrote {args.output}", file=sys.stderr if args.json else sys.stdout)
+    if not args.json and not args.output:
+        raise InputError("nothing to do: give -o GRAPH.png and/or --json", args.model)
+    return 0
+
+
+def cmd_classify(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from .classify.evaluation import classify_clip
+    from .io.performer import read_performer
+    from .model import load_model
+
+    model = load_model(args.model)
+    if model.classifier is None:
+        raise InputError("has no motion classifier", args.model)
+    motion = read_performer(args.clip, fps=model.parameters.fps, joint_map=args.joint_map, scale=args.scale, up=args.up)
+    labels, proba = classify_clip(model.classifier, motion, unit_frames=model.parameters.unit_frames, return_proba=True)
+    L = model.parameters.unit_frames
+    classes = [str(c) for c in model.classifier.classes_]
+    symbols = {c: (c[0].upper() if c != "non_cyclic" else ".") for c in classes}
+    print(f"{args.clip}: {len(labels)} units of {L} frames at {model.parameters.fps:g} fps "
+          f"(legend: " + ", ".join(f"{v} {k}" for k, v in symbols.items()) + ")")
+    print("timeline: " + "".join(symbols[str(x)] for x in labels))
+    if args.verbose:
+        for k, (lab, pr) in enumerate(zip(labels, proba, strict=True)):
+            t = k * L / model.parameters.fps
+            print(f"  unit {k:4d}  {t:7.2f} s  {lab:<12} " + "  ".join(f"{c} {p:.2f}" for c, p in zip(classes, pr, strict=True)))
+    values, counts = np.unique(labels.astype(str), return_counts=True)
+    print("units per class: " + ", ".join(f"{v} {c}" for v, c in zip(values, counts, strict=True)))
     return 0
 
 
@@ -374,10 +465,52 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_explain_mapping)
 
     p = sub.add_parser(
+        "run",
+        help="puppet a recorded performance with a model and write the creature's animation",
+        description="Stream a recorded performance (BVH, or a 15-joint performer .json/.csv) through the "
+        "runtime frame by frame and write the creature with its puppeted animation (.glb), optionally as "
+        "BVH, a per-frame JSON report and a side-by-side preview (.gif or .png).",
+    )
+    p.add_argument("model", help="a .puppet model file (creature-puppet train)")
+    p.add_argument("input", help="the performance: .bvh, .json or .csv")
+    p.add_argument("-o", "--output", required=True, metavar="OUT.glb", help="the creature with the puppeted animation")
+    p.add_argument("--bvh", metavar="OUT.bvh", help="also write the animation as BVH")
+    p.add_argument("--report", metavar="OUT.json", help="per frame: class, graph vertex, DOF sources, step time")
+    p.add_argument("--preview", metavar="OUT.gif|OUT.png", help="side-by-side preview of performer and creature")
+    p.add_argument("--height", type=float, metavar="M", help="the performer's upright head height over the feet "
+                   "(default: from the clip's leg length)")
+    _add_performer_options(p)
+    p.set_defaults(func=cmd_run)
+
+    p = sub.add_parser(
+        "graph",
+        help="draw or dump the motion graph of a model",
+        description="Draw a model's motion graph as the thesis's figure 5.3 does (vertices coloured by motion, "
+        "synthetic transition vertices marked, frame counts shown) and/or dump it as JSON.",
+    )
+    p.add_argument("model", help="a .puppet model file")
+    p.add_argument("-o", "--output", metavar="GRAPH.png", help="write the figure")
+    p.add_argument("--json", action="store_true", help="print the graph as JSON")
+    p.set_defaults(func=cmd_graph)
+
+    p = sub.add_parser(
+        "classify",
+        help="print the recognised motion of each unit of a clip as a timeline",
+        description="Classify each motion unit (L frames at the internal rate) of a performer clip with a "
+        "model's classifier and print the labels as a timeline.",
+    )
+    p.add_argument("model", help="a .puppet model file")
+    p.add_argument("clip", help="a performer clip: .bvh, .json or .csv")
+    p.add_argument("-v", "--verbose", action="store_true", help="one line per unit with the class probabilities")
+    _add_performer_options(p)
+    p.set_defaults(func=cmd_classify)
+
+    p = sub.add_parser(
         "demo",
-        help="write the embedded demo creature and performer",
-        description="Generate the procedural demo creature (skinned, with walk, gallop and range-of-motion "
-        "animations) and the procedural performer, and write them to OUT.",
+        help="train the embedded demo creature and puppet the demo performance (make demo)",
+        description="Train the procedural demo creature from its embedded spec, run the procedural demo "
+        "performance (walk, run, stand, walk with a raised arm, bend the knees) through the runtime, and write "
+        "the model, the creature's animation (.glb, .bvh), the per-frame report and a preview GIF to OUT.",
     )
     p.add_argument("--out", default="out/demo", metavar="DIR", help="output folder (default: out/demo)")
     p.set_defaults(func=cmd_demo)

@@ -10,6 +10,7 @@ import pygltflib
 import pytest
 
 from creature_puppet.cli import main
+from creature_puppet.demo import DEMO_SPEC
 from creature_puppet.io.performer import read_performer
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
@@ -24,7 +25,8 @@ def run(capsys, *argv):
 
 
 def test_help_for_every_command():
-    for cmd in ["info", "convert", "demo", "features", "suggest-tags", "train", "explain-mapping"]:
+    for cmd in ["info", "convert", "demo", "features", "suggest-tags", "train", "explain-mapping", "run", "graph",
+                "classify"]:
         r = subprocess.run([sys.executable, "-m", "creature_puppet.cli", cmd, "--help"], capture_output=True, text=True)
         assert r.returncode == 0 and "usage: creature-puppet " + cmd in r.stdout
 
@@ -78,13 +80,26 @@ def test_convert_gltf_animation_to_bvh(capsys, tmp_path, data_root):
     assert b.n_frames == 35 and abs(1.0 / b.frame_time - 30.0) < 1e-6
 
 
-def test_demo_writes_a_glb_with_the_demo_animations(capsys, tmp_path):
+def test_demo_trains_runs_and_writes_glb_report_and_preview(capsys, tmp_path):
+    from creature_puppet.io.gltf import read_gltf
+
     code, out, _ = run(capsys, "demo", "--out", tmp_path)
-    assert code == 0 and "wrote" in out
-    g = pygltflib.GLTF2().load(str(tmp_path / "demo_creature.glb"))
-    assert {a.name for a in g.animations} == {"walk", "gallop", "range_of_motion"}
-    assert len(g.skins) == 1 and len(g.meshes) >= 1
-    assert read_performer(tmp_path / "demo_performer.json").n_frames > 100
+    assert code == 0
+    for name in ("demo.puppet", "demo_puppet.glb", "demo_puppet.bvh", "demo_report.json", "demo_preview.gif"):
+        assert (tmp_path / name).is_file() and f"wrote {tmp_path / name}" in out
+    performer = read_performer(tmp_path / "demo_performer.json")
+    g = pygltflib.GLTF2().load(str(tmp_path / "demo_puppet.glb"))
+    assert {a.name for a in g.animations} == {"puppet", "walk", "gallop"}
+    back = read_gltf(tmp_path / "demo_puppet.glb", fps=30.0)
+    # the puppeted animation has one frame per internal tick of the performance
+    assert back.animation("puppet").n_frames == performer.n_frames
+    report = json.loads((tmp_path / "demo_report.json").read_text())
+    assert report["n_frames"] == performer.n_frames == len(report["frames"])
+    assert set(report["summary"]["class_frames"]) <= {"walk", "gallop", "non_cyclic"}
+    from PIL import Image
+
+    with Image.open(tmp_path / "demo_preview.gif") as im:
+        assert im.n_frames >= performer.n_frames // 2 - 1
 
 
 def test_features_command_writes_named_matrix(capsys, tmp_path, data_root):
@@ -97,7 +112,7 @@ def test_features_command_writes_named_matrix(capsys, tmp_path, data_root):
 
 def test_train_info_explain_and_suggest(capsys, tmp_path, data_root):
     model = tmp_path / "demo.puppet"
-    code, out, err = run(capsys, "train", EXAMPLES / "demo.toml", "-o", model)
+    code, out, err = run(capsys, "train", DEMO_SPEC, "-o", model)
     assert code == 0 and model.is_file() and "pose mapping" in err
     code, out, _ = run(capsys, "info", model, "--json")
     info = json.loads(out)
@@ -141,3 +156,24 @@ def test_failed_convert_leaves_no_output(capsys, tmp_path, data_root):
     out = tmp_path / "out.json"
     code, _, err = run(capsys, "convert", data_root / "characters/Fox.glb", out)
     assert code == 2 and not out.exists() and not list(tmp_path.iterdir())
+
+
+def test_run_graph_and_classify_on_a_trained_model(capsys, tmp_path, data_root):
+    model = tmp_path / "demo.puppet"
+    assert run(capsys, "train", DEMO_SPEC, "-o", model)[0] == 0
+    clip = tmp_path / "walk.json"
+    from creature_puppet.demo import demo_performer_clip
+    from creature_puppet.io.performer import write_performer
+
+    write_performer(clip, demo_performer_clip("walk", 4.0, cadence=1.2, seed=3))
+    code, out, _ = run(capsys, "classify", model, clip)
+    assert code == 0 and "timeline: " in out
+    timeline = out.split("timeline: ")[1].splitlines()[0]
+    assert timeline.count("W") >= 0.8 * len(timeline)
+    code, out, _ = run(capsys, "run", model, clip, "-o", tmp_path / "o.glb", "--report", tmp_path / "o.json",
+                       "--preview", tmp_path / "o.png")
+    assert code == 0 and (tmp_path / "o.glb").is_file() and (tmp_path / "o.png").is_file()
+    code, out, _ = run(capsys, "graph", model, "-o", tmp_path / "g.png")
+    assert code == 0 and (tmp_path / "g.png").stat().st_size > 1000
+    code, out, _ = run(capsys, "graph", model, "--json")
+    assert code == 0 and json.loads(out)["motions"] == ["walk", "gallop"]

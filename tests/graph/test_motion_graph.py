@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from creature_puppet.config import load_spec
+from creature_puppet.demo import DEMO_SPEC
 from creature_puppet.graph import (
     KIND_BLEND,
     KIND_ORIGINAL,
@@ -41,7 +42,8 @@ def built(data_root):
     """spec name -> (design, graph, report, build seconds); each spec is loaded and built once."""
     out = {}
     for name in SPECS:
-        design = load_design_data(load_spec(EXAMPLES / f"{name}.toml"), data_root)
+        path = DEMO_SPEC if name == "demo" else EXAMPLES / f"{name}.toml"
+        design = load_design_data(load_spec(path), data_root)
         t0 = time.perf_counter()
         graph, report = build_motion_graph(design)
         out[name] = (design, graph, report, time.perf_counter() - t0)

@@ -5,6 +5,7 @@ from pathlib import Path
 import pytest
 
 from creature_puppet.config import load_spec
+from creature_puppet.demo import DEMO_SPEC
 from creature_puppet.io.assets import load_design_data
 from creature_puppet.mapping.tags import format_tags, joint_groups, suggest_tags
 
@@ -12,7 +13,8 @@ EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
 
 def suggestions_by_joint(spec_name, data_root):
-    design = load_design_data(load_spec(EXAMPLES / spec_name), data_root)
+    path = DEMO_SPEC if spec_name == "DEMO" else EXAMPLES / spec_name
+    design = load_design_data(load_spec(path), data_root)
     out = {}
     for s in suggest_tags(design):
         for j in s.joints:
@@ -28,9 +30,9 @@ def suggestions_by_joint(spec_name, data_root):
         ("fox.toml", "b_LeftLeg01_015", {"l_foot", "l_knee"}),
         ("fox.toml", "b_RightFoot02_022", {"r_foot", "r_knee"}),
         ("fox.toml", "b_Head_05", {"head", "neck"}),
-        ("demo.toml", "leg_front_left_upper", {"l_hand", "l_elbow"}),
-        ("demo.toml", "leg_hind_right_foot", {"r_foot", "r_knee"}),
-        ("demo.toml", "head", {"head", "neck"}),
+        ("DEMO", "leg_front_left_upper", {"l_hand", "l_elbow"}),
+        ("DEMO", "leg_hind_right_foot", {"r_foot", "r_knee"}),
+        ("DEMO", "head", {"head", "neck"}),
     ],
 )
 def test_suggestion_tags_legs_to_limbs_and_head_to_head(data_root, spec, joint, expect):

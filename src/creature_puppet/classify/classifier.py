@@ -7,12 +7,15 @@ classes). Prediction never calls scikit-learn: :meth:`MotionClassifier.decision_
 vectorised numpy evaluation of the one-vs-one decision values, combined into one-vs-rest scores
 exactly as ``SVC.decision_function`` does (votes plus a tie-breaking confidence in (-1/3, 1/3)).
 
-Class probabilities come from a multinomial logistic model on the one-vs-one decision values,
-fitted to the out-of-fold decision values of the chosen ``(C, gamma)`` (the cross-validation
-already computes them, so calibration costs no extra SVM fit). ``probability="sigmoid"`` uses
-per-class Platt scaling of the one-vs-rest scores instead (what ``CalibratedClassifierCV(SVC(),
-ensemble=False)`` does) and ``"temperature"`` a softmax of the one-vs-rest scores with one
-fitted temperature; both are coarser because one-vs-rest scores are mostly vote counts.
+Class probabilities (``probability="temperature"``, the default) are a softmax of the
+one-vs-rest scores divided by one temperature, fitted to the out-of-fold scores of the chosen
+``(C, gamma)`` (the cross-validation already computes them, so calibration costs no extra SVM
+fit); the softmax is monotone, so the most probable class is always the predicted one.
+``"logistic"`` fits a multinomial logistic model to the one-vs-one decision values instead:
+better calibrated (held-out log loss 0.29 against 0.47 measured on the Fox spec) because it sees
+the continuous pair values rather than vote counts, but its most probable class differs from the
+SVM's vote in about 2 % of held-out units. ``"sigmoid"`` is per-class Platt scaling of the
+one-vs-rest scores, what ``CalibratedClassifierCV(SVC(), ensemble=False)`` does.
 
 The fitted classifier is saved as JSON metadata and named arrays (:meth:`to_arrays`,
 :meth:`from_arrays`), never a pickle.
@@ -34,13 +37,13 @@ from sklearn.svm import SVC
 from sklearn.utils.multiclass import check_classification_targets
 from sklearn.utils.validation import check_is_fitted, validate_data
 
-from ..core.conventions import DEFAULT_FPS
+from .units import UnitFeatureSpec
 
 #: Name of the background class (every motion that is not one of the spec's cyclic motions).
 NON_CYCLIC = "non_cyclic"
 #: Version of the array layout written by :meth:`MotionClassifier.to_arrays`.
 CLASSIFIER_FORMAT_VERSION = 1
-PROBABILITY_METHODS = ("logistic", "sigmoid", "temperature")
+PROBABILITY_METHODS = ("temperature", "logistic", "sigmoid")
 
 
 def _as_grid(value: float | Sequence[float], name: str) -> tuple[float, ...]:
@@ -102,24 +105,33 @@ class MotionClassifier(ClassifierMixin, BaseEstimator):
     Parameters
     ----------
     C : float or sequence of float — SVM regularisation; a sequence is a grid searched by
-        cross-validation.
+        cross-validation (see ``cv_tolerance``).
     gamma_factor : float or sequence of float — the RBF kernel is ``exp(-gamma |u - v|^2)`` on the
         standardised features with ``gamma = gamma_factor / n_features``; a sequence is searched.
     blocks : sequence of int or None — widths of consecutive column blocks that share one scale
         (each column keeps its own mean): physical units stay comparable inside a block, so a
         nearly constant column (a hip beside the torso) is not blown up to unit variance.
         None: every column is scaled to unit variance (``StandardScaler``).
+    block_weights : sequence of float or None — with ``blocks``, each block's standardised
+        columns are multiplied by its weight (None: all 1).
     class_weight : "balanced" or None — passed to ``SVC``.
-    probability : "logistic", "sigmoid" or "temperature" — how probabilities are calibrated
+    probability : "temperature", "logistic" or "sigmoid" — how probabilities are calibrated
         (see the module docstring).
     n_folds : int — cross-validation folds.
-    unit_frames, fps : int, float — the unit length and frame rate the features were built with;
-        kept with the model so that :func:`creature_puppet.classify.classify_clip` builds the same.
+    cv_tolerance : float — the smoothest kernel (smallest gamma, then smallest C) whose mean
+        cross-validated balanced accuracy is within ``max(one standard error, cv_tolerance)`` of
+        the best is chosen. Folds that hold out parts of the designer's own clips cannot measure
+        how a kernel generalises to other performers; on held-out performers the tighter kernels
+        that win such folds by a fraction of a percent generalise worse.
+    features : UnitFeatureSpec or None — the layout the unit features were built with (default
+        ``UnitFeatureSpec()``); kept with the model so that
+        :func:`creature_puppet.classify.classify_clip` and the runtime build the same.
     random_state : int — for the folds when ``groups`` is not given.
 
     Attributes
     ----------
     classes_ : ndarray of shape (n_classes,), str
+    features_ : UnitFeatureSpec — ``features`` or the default.
     n_features_in_ : int
     offset_, scale_ : ndarray of shape (n_features,) — ``u = (x - offset_) / scale_``.
     support_vectors_ : ndarray of shape (n_support, n_features) — standardised.
@@ -127,8 +139,9 @@ class MotionClassifier(ClassifierMixin, BaseEstimator):
     intercept_ : ndarray of shape (n_pairs,)
     n_support_ : ndarray of shape (n_classes,), int
     C_, gamma_ : float — the chosen values.
-    prob_coef_ : ndarray of shape (n_classes, n_pairs) and ``prob_intercept_`` (n_classes,) for
-        "logistic"; (n_classes, 2) Platt (a, b) for "sigmoid"; (1,) temperature for "temperature".
+    prob_coef_ : ndarray — (1,) the temperature for "temperature"; (n_classes, n_pairs), with
+        ``prob_intercept_`` (n_classes,), for "logistic"; (n_classes, 2) Platt's (a, b) for
+        "sigmoid".
     cv_results_ : dict — per (C, gamma_factor): balanced accuracy of each fold.
     fit_time_s_ : float
     svc_ : sklearn.svm.SVC — the fitted scikit-learn model (not saved; absent after from_arrays).
@@ -140,21 +153,23 @@ class MotionClassifier(ClassifierMixin, BaseEstimator):
         C: float | Sequence[float] = (1.0, 10.0, 100.0),
         gamma_factor: float | Sequence[float] = (0.25, 1.0, 4.0),
         blocks: Sequence[int] | None = None,
+        block_weights: Sequence[float] | None = None,
         class_weight: str | None = "balanced",
-        probability: str = "logistic",
+        probability: str = "temperature",
         n_folds: int = 4,
-        unit_frames: int = 10,
-        fps: float = DEFAULT_FPS,
+        cv_tolerance: float = 0.01,
+        features: UnitFeatureSpec | None = None,
         random_state: int = 0,
     ):
         self.C = C
         self.gamma_factor = gamma_factor
         self.blocks = blocks
+        self.block_weights = block_weights
         self.class_weight = class_weight
         self.probability = probability
         self.n_folds = n_folds
-        self.unit_frames = unit_frames
-        self.fps = fps
+        self.cv_tolerance = cv_tolerance
+        self.features = features
         self.random_state = random_state
 
     # ------------------------------------------------------------------ fitting
@@ -166,11 +181,15 @@ class MotionClassifier(ClassifierMixin, BaseEstimator):
             widths = [int(w) for w in self.blocks]
             if sum(widths) != X.shape[1] or min(widths) < 1:
                 raise ValueError(f"blocks: widths {widths} must be positive and add up to n_features = {X.shape[1]}")
+            weights = [1.0] * len(widths) if self.block_weights is None else [float(v) for v in self.block_weights]
+            if len(weights) != len(widths) or min(weights) <= 0:
+                raise ValueError(f"block_weights: expected {len(widths)} positive numbers, got {self.block_weights!r}")
             scale = np.empty(X.shape[1])
             start = 0
-            for w in widths:
+            for w, wt in zip(widths, weights):
                 sl = slice(start, start + w)
-                scale[sl] = np.sqrt(np.mean((X[:, sl] - offset[sl]) ** 2))
+                rms = np.sqrt(np.mean((X[:, sl] - offset[sl]) ** 2))
+                scale[sl] = (rms if rms > 1e-12 else 1.0) / wt
                 start += w
         scale = np.where(scale > 1e-12, scale, 1.0)
         return offset, scale
@@ -217,8 +236,10 @@ class MotionClassifier(ClassifierMixin, BaseEstimator):
         X, y = validate_data(self, X, y, dtype=np.float64)
         check_classification_targets(y)
         classes, y_idx = np.unique(y, return_inverse=True)
+        if classes.dtype == object:  # labels as text, so the model file needs no pickle
+            classes = classes.astype(str)
         if classes.size < 2:
-            raise ValueError(f"y: needs at least 2 classes, got {classes.size}")
+            raise ValueError(f"y: needs at least 2 classes, got {classes.size} class")
         C_grid = _as_grid(self.C, "C")
         g_grid = _as_grid(self.gamma_factor, "gamma_factor")
         n_features = X.shape[1]
@@ -240,17 +261,25 @@ class MotionClassifier(ClassifierMixin, BaseEstimator):
                 gamma = gf / n_features
                 svc = SVC(kernel="precomputed", C=C, class_weight=self.class_weight, decision_function_shape="ovo")
                 svc.fit(np.exp(-gamma * D_tr), y_idx[tr])
-                dec = svc.decision_function(np.exp(-gamma * D_te))
+                dec = svc.decision_function(np.exp(-gamma * D_te)).reshape(len(te), -1)
+                if classes.size == 2:
+                    dec = -dec  # sklearn's binary sign: positive favours class 1; ours: class 0
                 if present.size == classes.size:
-                    oof[g, te] = dec.reshape(len(te), -1)
+                    oof[g, te] = dec
                     pred = np.argmax(ovr_from_ovo(oof[g, te], classes.size), axis=1)
                 else:  # a fold lacking a class: score its predictions, no calibration data
                     pred = svc.predict(np.exp(-gamma * D_te))
                 recall = [np.mean(pred[y_idx[te] == c] == c) for c in np.unique(y_idx[te])]
                 scores[g, f] = float(np.mean(recall))
         if folds:
+            # the smoothest kernel (then the smallest C) whose score is within one standard error
+            # (or cv_tolerance) of the best: the folds hold out parts of the designer's own clips,
+            # which cannot tell a tight kernel that fits them from one that generalises
             mean = np.nanmean(scores, axis=1)
-            best = int(np.flatnonzero(mean >= mean.max() - 1e-12)[0])  # ties: smaller C, then smaller gamma
+            top = int(np.nanargmax(mean))
+            se = float(np.nanstd(scores[top]) / np.sqrt(np.sum(np.isfinite(scores[top]))))
+            ok = np.flatnonzero(mean >= mean[top] - max(se, self.cv_tolerance) - 1e-12)
+            best = int(min(ok, key=lambda g: (grid[g][1], grid[g][0])))
         else:
             best = 0
         C_best, gf_best = grid[best]
@@ -268,6 +297,7 @@ class MotionClassifier(ClassifierMixin, BaseEstimator):
         svc = SVC(kernel="rbf", C=self.C_, gamma=self.gamma_, class_weight=self.class_weight)
         svc.fit(U, y_idx)
         self.svc_ = svc
+        self.features_ = self.features if self.features is not None else UnitFeatureSpec()
         self.classes_ = classes
         self.support_vectors_ = np.asarray(svc.support_vectors_, dtype=float)
         self.dual_coef_ = np.asarray(svc.dual_coef_, dtype=float)
@@ -321,25 +351,24 @@ class MotionClassifier(ClassifierMixin, BaseEstimator):
             sj = slice(starts[j], starts[j + 1])
             W[si, k] = self.dual_coef_[j - 1, si]
             W[sj, k] = self.dual_coef_[i, sj]
-        self._W = W
+        # sklearn negates dual_coef_ and intercept_ of a binary SVC (so that positive favours
+        # classes_[1]); undo it here so that a positive pair value always favours class i
+        sign = -1.0 if n_classes == 2 else 1.0
+        self._W = sign * W
+        self._b = sign * self.intercept_
         self._sv_sq = np.einsum("ij,ij->i", self.support_vectors_, self.support_vectors_)
         self._inv_scale = 1.0 / self.scale_
 
     # --------------------------------------------------------------- evaluation
     def _check_X(self, X: np.ndarray) -> np.ndarray:
         check_is_fitted(self, "support_vectors_")
-        X = np.asarray(X, dtype=float)
-        if X.ndim == 1:
-            X = X[None]
-        if X.ndim != 2 or X.shape[1] != self.n_features_in_:
-            raise ValueError(f"X: expected shape (n_samples, {self.n_features_in_}), got {X.shape}")
-        return X
+        return validate_data(self, X, reset=False, dtype=np.float64)
 
     def _ovo(self, U: np.ndarray) -> np.ndarray:
         if not hasattr(self, "_W"):
             self._prepare()
         d2 = np.einsum("ij,ij->i", U, U)[:, None] + self._sv_sq[None, :] - 2.0 * (U @ self.support_vectors_.T)
-        return np.exp(-self.gamma_ * d2) @ self._W + self.intercept_
+        return np.exp(-self.gamma_ * d2) @ self._W + self._b
 
     def decision_function_ovo(self, X: np.ndarray) -> np.ndarray:
         """One-vs-one decision values, shape (n_samples, n_pairs); pair (i, j), i < j, in lexical
@@ -351,13 +380,18 @@ class MotionClassifier(ClassifierMixin, BaseEstimator):
 
     def decision_function(self, X: np.ndarray) -> np.ndarray:
         """One-vs-rest scores (votes + tie-breaking confidence), shape (n_samples, n_classes),
-        equal to ``SVC.decision_function`` of the fitted model."""
-        return ovr_from_ovo(self.decision_function_ovo(X), self.classes_.size)
+        equal to ``SVC.decision_function`` of the fitted model; with two classes, as sklearn,
+        one score per sample, shape (n_samples,), positive for ``classes_[1]``."""
+        dec = self.decision_function_ovo(X)
+        if self.classes_.size == 2:
+            return -dec[:, 0]
+        return ovr_from_ovo(dec, self.classes_.size)
 
     def predict(self, X: np.ndarray) -> np.ndarray:
         """Labels, shape (n_samples,): the class with the most one-vs-one votes, ties broken by
         the summed confidences (``SVC(break_ties=True)``)."""
-        return self.classes_[np.argmax(self.decision_function(X), axis=1)]
+        dec = self.decision_function_ovo(X)
+        return self.classes_[np.argmax(ovr_from_ovo(dec, self.classes_.size), axis=1)]
 
     def _proba_from_ovo(self, dec: np.ndarray) -> np.ndarray:
         n_classes = self.classes_.size
@@ -376,8 +410,15 @@ class MotionClassifier(ClassifierMixin, BaseEstimator):
         return self._proba_from_ovo(self.decision_function_ovo(X))
 
     def predict_unit(self, x: np.ndarray) -> tuple[str, np.ndarray]:
-        """The runtime's per-unit call: label and probabilities of one unit's features (n_features,)."""
-        dec = self.decision_function_ovo(x)
+        """The runtime's per-unit call: label and probabilities of one unit's features, shape
+        (n_features,); the same values as :meth:`predict` and :meth:`predict_proba`, with a
+        lighter input check."""
+        x = np.asarray(x, dtype=float)
+        if x.shape != (self.n_features_in_,) or not np.all(np.isfinite(x)):
+            raise ValueError(f"x: expected {self.n_features_in_} finite features, got shape {x.shape}")
+        if not hasattr(self, "_W"):
+            self._prepare()
+        dec = self._ovo(((x - self.offset_) * self._inv_scale)[None])
         ovr = ovr_from_ovo(dec, self.classes_.size)
         return str(self.classes_[int(np.argmax(ovr[0]))]), self._proba_from_ovo(dec)[0]
 
@@ -390,6 +431,9 @@ class MotionClassifier(ClassifierMixin, BaseEstimator):
             params[key] = list(_as_grid(params[key], key))
         if params["blocks"] is not None:
             params["blocks"] = [int(w) for w in params["blocks"]]
+        if params["block_weights"] is not None:
+            params["block_weights"] = [float(w) for w in params["block_weights"]]
+        params["features"] = None if self.features is None else self.features.to_dict()
         meta = {
             "kind": "svc-rbf",
             "version": CLASSIFIER_FORMAT_VERSION,
@@ -397,6 +441,7 @@ class MotionClassifier(ClassifierMixin, BaseEstimator):
             "C": self.C_,
             "gamma": self.gamma_,
             "n_features": int(self.n_features_in_),
+            "features": self.features_.to_dict(),
             "params": params,
             "cv_results": self.cv_results_,
             "fit_time_s": float(getattr(self, "fit_time_s_", 0.0)),
@@ -406,6 +451,7 @@ class MotionClassifier(ClassifierMixin, BaseEstimator):
             for name in ("offset", "scale", "support_vectors", "dual_coef", "intercept", "n_support", "prob_coef",
                          "prob_intercept")
         }
+        arrays[prefix + "classes"] = np.asarray(self.classes_)
         return meta, arrays
 
     @classmethod
@@ -415,12 +461,24 @@ class MotionClassifier(ClassifierMixin, BaseEstimator):
             raise ValueError(f"classifier: unsupported kind/version {meta.get('kind')!r}/{meta.get('version')!r}")
         try:
             params = dict(meta["params"])
-            if params.get("blocks") is not None:
-                params["blocks"] = tuple(params["blocks"])
+            for key in ("blocks", "block_weights"):
+                if params.get(key) is not None:
+                    params[key] = tuple(params[key])
             for key in ("C", "gamma_factor"):
                 params[key] = tuple(params[key])
+            if "features" in meta:
+                features = UnitFeatureSpec(**meta["features"])
+            else:  # the first layout (before "features"): torso root, unweighted markers
+                features = UnitFeatureSpec(unit_frames=int(params.get("unit_frames", 10)),
+                                           fps=float(params.get("fps", 30.0)), root="torso", upper_body_weight=1.0)
+                params["features"] = features.to_dict()
+            for key in ("unit_frames", "fps"):
+                params.pop(key, None)
+            if params.get("features") is not None:
+                params["features"] = UnitFeatureSpec(**params["features"])
             clf = cls(**params)
-            clf.classes_ = np.array(meta["classes"])
+            clf.features_ = features
+            clf.classes_ = np.asarray(arrays[prefix + "classes"]) if prefix + "classes" in arrays else np.array(meta["classes"])
             clf.C_ = float(meta["C"])
             clf.gamma_ = float(meta["gamma"])
             clf.n_features_in_ = int(meta["n_features"])

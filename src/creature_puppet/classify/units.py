@@ -1,13 +1,12 @@
 """Motion-unit features of the motion classifier (SPEC section 2, thesis 5.1).
 
 A motion unit is ``L = unit_frames`` consecutive frames at the internal rate. Its feature vector
-concatenates, for the 14 markers other than the torso (the torso's own torso-relative position
-is identically zero):
+concatenates, for 14 of the 15 markers:
 
 ==========  ========================  ================================================
 block       shape                     meaning
 ==========  ========================  ================================================
-``pos``     (L, 14, 3)                torso-relative position, metres
+``pos``     (L, 14, 3)                root-relative position, metres
 ``vel``     (L - 1, 14, 3)            its velocity x ``TIME_SCALE_S`` (forward
                                       differences inside the unit), metres
 ``acc``     (L - 2, 14, 3)            its acceleration x ``TIME_SCALE_S ** 2``, metres
@@ -15,24 +14,34 @@ block       shape                     meaning
 
 flattened frame-major (frame, marker, axis): 1,134 columns at L = 10.
 
-* **Torso-relative.** Velocity and acceleration are those of the torso-relative positions, so
-  walking in place and walking across the room give the same features.
+* **Root-relative.** Velocity and acceleration are those of the root-relative positions, so
+  walking in place and walking across the room give the same features. The root is the midpoint
+  of the two hip joints by default (``root="hips"``; then ``r_hip``, the mirror of ``l_hip``, is
+  left out) or the torso joint (``root="torso"``, SPEC's wording; then the torso, identically
+  zero, is left out). The hips are placed alike by every rig, the torso joint is not: CMU's
+  CC_Base ``Spine01`` sits about 9 cm lower and 7 cm further forward, relative to the other
+  joints, than Bandai's ``Spine``, and a torso root shifts every marker of a CMU clip by that
+  much (measured: CMU walk units recognised 0.78 with the torso root, 0.94 with the hips).
 * **Heading-normalised, one heading per unit.** Every frame of a unit is rotated about +Y by
   minus the unit's mean facing (the facing of the summed hip and shoulder side vectors over the
-  unit, see :func:`creature_puppet.core.motion.heading_from_positions`), into a frame whose x
-  axis is the performer's left and z forward. A walk toward the camera and one away from it give
-  the same features, while turning inside the unit stays visible.
+  unit, as :func:`creature_puppet.core.motion.heading_from_positions`), into a frame whose x axis
+  is the performer's left and z forward. A walk toward the camera and one away from it give the
+  same features, while turning inside the unit stays visible.
 * **Height-normalised.** Positions are scaled by
   :func:`creature_puppet.features.pose.reference_scale` of the performer's standing height.
+* **Weighted.** The upper-body markers (head, neck, shoulders, elbows, hands) are multiplied by
+  ``upper_body_weight`` (0.5): a gait is in the legs, and performers' styles differ most in what
+  their arms do (hands on hips, arms crossed, swinging wide), so arm posture should not outvote
+  the legs. (The classifier standardises each block with one scale, so this weight survives.)
 * **Only the unit's own frames** are read (derivatives are differences inside the unit), so the
   runtime can call :func:`window_features` on a ring buffer of the last ``L`` frames.
 
-Inputs at another rate than the internal one are resampled to it first.
+Inputs at another rate than the internal one (``UnitFeatureSpec.fps``) are resampled to it first.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from functools import cached_property
 
 import numpy as np
@@ -42,12 +51,10 @@ from ..core.conventions import DEFAULT_FPS, N_PERFORMER_JOINTS, PERFORMER_INDEX,
 from ..core.motion import resample_linear
 from ..features.pose import TIME_SCALE_S, reference_scale
 
-#: The root marker; positions are taken relative to it.
-ROOT_MARKER = "torso"
-#: The markers whose torso-relative motion forms the unit features (all but the torso).
-UNIT_MARKERS: tuple[str, ...] = tuple(m for m in PERFORMER_JOINTS if m != ROOT_MARKER)
-_MARKER_IDX = np.array([PERFORMER_INDEX[m] for m in UNIT_MARKERS])
-_ROOT = PERFORMER_INDEX[ROOT_MARKER]
+#: The choices of the root point.
+ROOTS = ("hips", "torso")
+#: Markers whose weight is ``upper_body_weight``.
+UPPER_BODY: tuple[str, ...] = ("head", "neck", "l_shoulder", "l_elbow", "l_hand", "r_shoulder", "r_elbow", "r_hand")
 _SIDE = (PERFORMER_INDEX["l_hip"], PERFORMER_INDEX["r_hip"], PERFORMER_INDEX["l_shoulder"], PERFORMER_INDEX["r_shoulder"])
 
 
@@ -58,18 +65,50 @@ class UnitFeatureSpec:
     Attributes
     ----------
     unit_frames : int — L, frames in a unit (at least 3, for an acceleration).
+    fps : float — the internal rate the unit's frames are at, Hz.
+    root : str — ``"hips"`` (midpoint of the hip joints) or ``"torso"``.
+    upper_body_weight : float — weight of the ``UPPER_BODY`` markers (legs and root: 1).
     """
 
     unit_frames: int = 10
+    fps: float = DEFAULT_FPS
+    root: str = "hips"
+    upper_body_weight: float = 0.5
 
     def __post_init__(self) -> None:
         if not (isinstance(self.unit_frames, (int, np.integer)) and self.unit_frames >= 3):
             raise ValueError(f"unit_frames: expected an integer >= 3, got {self.unit_frames!r}")
+        if not (self.fps > 0 and np.isfinite(self.fps)):
+            raise ValueError(f"fps: must be positive, got {self.fps!r}")
+        if self.root not in ROOTS:
+            raise ValueError(f"root: expected one of {ROOTS}, got {self.root!r}")
+        if not self.upper_body_weight > 0:
+            raise ValueError(f"upper_body_weight: must be positive, got {self.upper_body_weight!r}")
+
+    def to_dict(self) -> dict:
+        """Plain data (for the model file's JSON)."""
+        return asdict(self)
+
+    @cached_property
+    def markers(self) -> tuple[str, ...]:
+        """The 14 markers of each frame, in column order."""
+        drop = "r_hip" if self.root == "hips" else "torso"
+        return tuple(m for m in PERFORMER_JOINTS if m != drop)
 
     @property
     def n_markers(self) -> int:
-        """Markers per frame (14: every marker but the torso)."""
-        return len(UNIT_MARKERS)
+        """Markers per frame (14)."""
+        return len(self.markers)
+
+    @cached_property
+    def marker_index(self) -> np.ndarray:
+        """Performer-joint index of each marker, shape (14,), int."""
+        return np.array([PERFORMER_INDEX[m] for m in self.markers])
+
+    @cached_property
+    def marker_weights(self) -> np.ndarray:
+        """Weight of each marker, shape (14,)."""
+        return np.array([self.upper_body_weight if m in UPPER_BODY else 1.0 for m in self.markers])
 
     @cached_property
     def blocks(self) -> list[tuple[str, int]]:
@@ -94,7 +133,7 @@ class UnitFeatureSpec:
         out = []
         for block, _ in self.blocks:
             n = {"pos": self.unit_frames, "vel": self.unit_frames - 1, "acc": self.unit_frames - 2}[block]
-            out += [f"{block}[{t}].{m}.{a}" for t in range(n) for m in UNIT_MARKERS for a in "xyz"]
+            out += [f"{block}[{t}].{m}.{a}" for t in range(n) for m in self.markers for a in "xyz"]
         assert len(out) == self.n_features
         return tuple(out)
 
@@ -106,11 +145,16 @@ def _check_positions(positions: np.ndarray, name: str = "positions") -> np.ndarr
     return p
 
 
-def _unit_block_features(windows: np.ndarray, fps: float, scale: float) -> np.ndarray:
+def _unit_block_features(windows: np.ndarray, fps: float, scale: float, spec: UnitFeatureSpec) -> np.ndarray:
     """Features of windows (n_units, L, 15, 3) -> (n_units, n_features); the core of both
     :func:`unit_features` and :func:`window_features`."""
-    n, L = windows.shape[:2]
-    rel = (windows[:, :, _MARKER_IDX] - windows[:, :, _ROOT : _ROOT + 1]) * scale  # (n, L, 14, 3)
+    n = windows.shape[0]
+    if spec.root == "hips":
+        root = 0.5 * (windows[:, :, _SIDE[0]] + windows[:, :, _SIDE[1]])[:, :, None]
+    else:
+        t = PERFORMER_INDEX["torso"]
+        root = windows[:, :, t : t + 1]
+    rel = (windows[:, :, spec.marker_index] - root) * scale  # (n, L, 14, 3)
     # one heading per unit: facing of the summed side vectors (right minus left of hips and shoulders)
     i_lh, i_rh, i_ls, i_rs = _SIDE
     side = (windows[:, :, i_rh] - windows[:, :, i_lh] + windows[:, :, i_rs] - windows[:, :, i_ls]).sum(axis=1)
@@ -119,21 +163,16 @@ def _unit_block_features(windows: np.ndarray, fps: float, scale: float) -> np.nd
     ok = norm > 1e-12
     c = np.where(ok, fz / np.where(ok, norm, 1.0), 1.0)[:, None, None]  # cos(heading)
     s = np.where(ok, fx / np.where(ok, norm, 1.0), 0.0)[:, None, None]  # sin(heading)
-    # rotate about +Y by minus the heading: the facing direction goes to +Z
+    # rotate about +Y by minus the heading (the facing direction goes to +Z), and weight
+    w = spec.marker_weights[None, None, :]
     x, z = rel[..., 0], rel[..., 2]
     local = np.empty_like(rel)
-    local[..., 0] = c * x - s * z
-    local[..., 1] = rel[..., 1]
-    local[..., 2] = s * x + c * z
+    local[..., 0] = (c * x - s * z) * w
+    local[..., 1] = rel[..., 1] * w
+    local[..., 2] = (s * x + c * z) * w
     vel = np.diff(local, axis=1) * (fps * TIME_SCALE_S)
     acc = np.diff(vel, axis=1) * (fps * TIME_SCALE_S)
     return np.concatenate([local.reshape(n, -1), vel.reshape(n, -1), acc.reshape(n, -1)], axis=1)
-
-
-def _resampled(positions: np.ndarray, fps: float, internal_fps: float | None) -> tuple[np.ndarray, float]:
-    if internal_fps is None or abs(fps - internal_fps) < 1e-9:
-        return positions, fps
-    return resample_linear(positions, fps, internal_fps), float(internal_fps)
 
 
 def unit_features(
@@ -143,28 +182,28 @@ def unit_features(
     unit_frames: int = 10,
     height_m: float,
     stride: int = 1,
-    internal_fps: float | None = DEFAULT_FPS,
+    spec: UnitFeatureSpec | None = None,
 ) -> np.ndarray:
     """Features of every ``unit_frames``-frame window of a clip.
 
     Parameters
     ----------
     positions : ndarray of shape (n_frames, 15, 3) — world positions, metres, Y up.
-    fps : frame rate of ``positions``, Hz.
-    unit_frames : L, frames per unit at the internal rate.
+    fps : frame rate of ``positions``, Hz; resampled to ``spec.fps`` first when it differs.
+    unit_frames : L, frames per unit at the internal rate (ignored when ``spec`` is given).
     height_m : the performer's standing height (head joint over the foot joints, e.g.
         :meth:`creature_puppet.core.motion.PerformerMotion.standing_height`).
     stride : frames between the starts of consecutive units (1: every window; ``unit_frames``:
         non-overlapping units, as the runtime classifies them).
-    internal_fps : positions at another rate are first resampled to it (None: use them as given).
+    spec : the feature layout (default: ``UnitFeatureSpec(unit_frames)``).
 
     Returns
     -------
     ndarray of shape (n_units, n_features), float64 — unit ``k`` covers the (resampled) frames
-    ``k * stride : k * stride + unit_frames``; ``n_units = (n_frames - L) // stride + 1``, or 0
-    when the clip is shorter than a unit. Columns are named by ``UnitFeatureSpec(L).names``.
+    ``k * stride : k * stride + L``; ``n_units = (n_frames - L) // stride + 1``, or 0 when the
+    clip is shorter than a unit. Columns are named by ``spec.names``.
     """
-    spec = UnitFeatureSpec(unit_frames)
+    spec = spec or UnitFeatureSpec(unit_frames)
     p = _check_positions(positions)
     if p.ndim != 3:
         raise ValueError(f"positions: expected shape (n_frames, {N_PERFORMER_JOINTS}, 3), got {p.shape}")
@@ -172,13 +211,13 @@ def unit_features(
         raise ValueError(f"stride: expected a positive integer, got {stride!r}")
     if not fps > 0:
         raise ValueError(f"fps: must be positive, got {fps}")
-    p, fps = _resampled(p, float(fps), internal_fps)
+    if abs(float(fps) - spec.fps) > 1e-9:
+        p = resample_linear(p, float(fps), spec.fps)
     L = spec.unit_frames
     if p.shape[0] < L:
         return np.zeros((0, spec.n_features))
-    windows = sliding_window_view(p, L, axis=0)[::stride]  # (n_units, 15, 3, L)
-    windows = np.moveaxis(windows, -1, 1)  # (n_units, L, 15, 3)
-    out = _unit_block_features(windows, fps, reference_scale(height_m))
+    windows = np.moveaxis(sliding_window_view(p, L, axis=0)[::stride], -1, 1)  # (n_units, L, 15, 3)
+    out = _unit_block_features(windows, spec.fps, reference_scale(height_m), spec)
     assert out.shape[1] == spec.n_features
     return out
 
@@ -191,16 +230,19 @@ def unit_starts(n_frames: int, *, unit_frames: int = 10, stride: int = 1) -> np.
     return np.arange(0, n_frames - unit_frames + 1, stride, dtype=np.int64)
 
 
-def window_features(window: np.ndarray, fps: float, *, height_m: float, oldest: int = 0) -> np.ndarray:
+def window_features(
+    window: np.ndarray, fps: float, *, height_m: float, oldest: int = 0, spec: UnitFeatureSpec | None = None
+) -> np.ndarray:
     """Features of one unit: the runtime's per-unit call on a ring buffer of the last L frames.
 
     Parameters
     ----------
     window : ndarray of shape (L, 15, 3) — the unit's frames at the internal rate, metres.
-    fps : the internal frame rate, Hz.
+    fps : the internal frame rate, Hz (must equal ``spec.fps``: resample the stream first).
     height_m : the performer's standing height (calibration).
     oldest : index in ``window`` of the oldest frame, for a ring buffer written in place
         (frames ``oldest, oldest + 1, ..., L - 1, 0, ..., oldest - 1`` in time order).
+    spec : the feature layout (default: ``UnitFeatureSpec(len(window))``).
 
     Returns
     -------
@@ -209,6 +251,11 @@ def window_features(window: np.ndarray, fps: float, *, height_m: float, oldest: 
     w = np.asarray(window, dtype=float)
     if w.ndim != 3 or w.shape[1:] != (N_PERFORMER_JOINTS, 3) or w.shape[0] < 3:
         raise ValueError(f"window: expected shape (unit_frames >= 3, {N_PERFORMER_JOINTS}, 3), got {w.shape}")
+    spec = spec or UnitFeatureSpec(w.shape[0])
+    if w.shape[0] != spec.unit_frames:
+        raise ValueError(f"window: expected {spec.unit_frames} frames, got {w.shape[0]}")
+    if abs(float(fps) - spec.fps) > 1e-9:
+        raise ValueError(f"fps: the features are defined at {spec.fps} Hz, got {fps} (resample the stream first)")
     if oldest:
         w = np.roll(w, -int(oldest), axis=0)
-    return _unit_block_features(w[None], float(fps), reference_scale(height_m))[0]
+    return _unit_block_features(w[None], spec.fps, reference_scale(height_m), spec)[0]

@@ -8,7 +8,12 @@ creature with a skin and known gaits, and a procedural 15-joint performer with l
 >>> performer = demo_performer()               # the default script, labels per frame
 """
 
-from .creature import (
+from pathlib import Path
+
+#: The puppet spec of the demo creature and performer (``creature-puppet train`` reads it).
+DEMO_SPEC = Path(__file__).resolve().parent / "demo.toml"
+
+from .creature import (  # noqa: E402
     CREATURE_NAME,
     FOOT_CONTACT_HEIGHT_M,
     FOOTFALL_LABELS,
@@ -16,7 +21,7 @@ from .creature import (
     demo_character,
     demo_gaits,
 )
-from .performer import (
+from .performer import (  # noqa: E402
     DEFAULT_SCRIPT,
     PERFORMER_LABELS,
     RUN_STEPS_PER_S,
@@ -28,6 +33,7 @@ from .performer import (
 
 __all__ = [
     "CREATURE_NAME",
+    "DEMO_SPEC",
     "DEFAULT_SCRIPT",
     "FOOTFALL_LABELS",
     "FOOT_CONTACT_HEIGHT_M",

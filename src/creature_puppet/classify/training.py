@@ -1,0 +1,419 @@
+"""The classifier's training set and its design from a puppet spec (SPEC section 2).
+
+Training windows
+----------------
+* **Cyclic classes.** Every ``L``-frame window (stride 1) of each performer clip paired with a
+  cyclic motion, labelled with the motion's name, except the windows where the feet barely move
+  relative to the body (``min_activity``): a recorded walk starts and ends standing, and a
+  standing unit labelled "walk" teaches the classifier that standing is walking (measured: with
+  those windows kept, the standing starts and ends of gesture clips were labelled walk).
+  Augmented (``augment``) by the left-right mirror of each window (a walk that leads with the
+  other foot is still a walk), by the clip replayed at other cadences (``cadences``: 0.85x and
+  1.2x) and by its motion about the mean posture scaled to shorter steps (``amplitudes``: 0.7x):
+  a designer records one cadence and stride, performers walk at theirs.
+* **The background class** ``non_cyclic``:
+
+  - every window of the spec's real non-cyclic clips (``[non_cyclic] performer``) and of its
+    performer range-of-motion clips (going beyond the thesis);
+  - noisy copies of the cyclic windows (the thesis's "random noise"). The thesis does not say
+    which noise; additive white noise on the features lands far from every real motion and teaches
+    the SVM nothing about the boundary that matters. The noise here is chosen to keep a window
+    human-like while destroying what makes it a gait, one kind per window, drawn at random:
+
+    ``freeze``   the legs (hips, knees, feet) held, relative to the torso, at one frame of the
+                 window while the upper body keeps moving: the upper body of a walk over
+                 standing legs — a performer gesturing in place;
+    ``scramble`` the window's frames in a random order (periodic structure gone, poses kept);
+    ``offset``   a large random displacement of every marker (normal, ``offset_m`` = 0.15 m a
+                 component at reference height), constant over the window, with the gait's
+                 motion kept: a pose no walk or run passes through.
+
+Cross-validation groups
+-----------------------
+Each clip is cut into ``n_folds`` contiguous segments; segment ``k`` of every clip forms fold
+``k``, so each fold holds out a part of every clip (a spec may name a single clip per motion,
+which grouping by whole clip could not hold out). A window inside segment ``k`` gets group ``k``;
+a window straddling two segments shares frames with both and gets group -1 (left out of the
+cross-validation, kept for the final fit). Noisy and augmented copies inherit the group of the
+frames they came from, so no frame is ever on both sides of a fold.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+from typing import Any
+
+import numpy as np
+
+from ..config import Parameters
+from ..core.conventions import PERFORMER_INDEX, PERFORMER_MIRROR
+from ..core.motion import PerformerMotion, resample_linear
+from ..features.pose import reference_scale
+from ..io.assets import DesignData
+from .classifier import NON_CYCLIC, MotionClassifier
+from .units import UnitFeatureSpec, _unit_block_features
+
+#: The noise kinds of the background class (see the module docstring).
+NOISE_KINDS = ("freeze", "scramble", "offset")
+_LEGS = np.array([PERFORMER_INDEX[m] for m in ("l_hip", "l_knee", "l_foot", "r_hip", "r_knee", "r_foot")])
+_TORSO = PERFORMER_INDEX["torso"]
+_SIDE = tuple(PERFORMER_INDEX[m] for m in ("l_hip", "r_hip", "l_shoulder", "r_shoulder"))
+_FEET = np.array([PERFORMER_INDEX["l_foot"], PERFORMER_INDEX["r_foot"]])
+
+
+@dataclass(frozen=True, eq=False)
+class TrainingSet:
+    """Unit features and labels for the classifier.
+
+    Attributes
+    ----------
+    X : ndarray of shape (n_samples, n_features) — unit features.
+    y : ndarray of shape (n_samples,), str — class labels.
+    groups : ndarray of shape (n_samples,), int — cross-validation fold (-1: straddles two).
+    source : ndarray of shape (n_samples,), str — ``"cyclic"``, ``"mirror"``, ``"cadence"``,
+        ``"noise:<kind>"`` or ``"non_cyclic"``.
+    clip : ndarray of shape (n_samples,), int — index into ``clip_names``.
+    start : ndarray of shape (n_samples,), int — first frame of the window in its clip (of the
+        source clip's frames, for every kind of copy).
+    clip_names : tuple of str
+    features : UnitFeatureSpec — the layout of ``X``.
+    """
+
+    X: np.ndarray
+    y: np.ndarray
+    groups: np.ndarray
+    source: np.ndarray
+    clip: np.ndarray
+    start: np.ndarray
+    clip_names: tuple[str, ...]
+    features: UnitFeatureSpec
+
+    def counts(self) -> dict[str, int]:
+        """Samples per (label, source), e.g. ``{"walk/cyclic": 264, ...}``."""
+        keys, n = np.unique(np.char.add(np.char.add(self.y.astype(str), "/"), self.source.astype(str)), return_counts=True)
+        return {str(k): int(c) for k, c in zip(keys, n)}
+
+
+def _windows(p: np.ndarray, L: int) -> np.ndarray:
+    """All L-frame windows of (n_frames, 15, 3) -> (n_windows, L, 15, 3) (a copy)."""
+    n = p.shape[0] - L + 1
+    idx = np.arange(n)[:, None] + np.arange(L)[None, :]
+    return p[idx]
+
+
+def _segment_groups(starts_src: np.ndarray, stops_src: np.ndarray, n_frames: int, n_folds: int) -> np.ndarray:
+    """Fold of windows covering source frames [start, stop) of a clip of n_frames: the segment
+    holding the whole window, or -1 when it straddles a boundary."""
+    bounds = np.round(np.linspace(0, n_frames, n_folds + 1)).astype(np.int64)
+    seg_a = np.searchsorted(bounds, starts_src, side="right") - 1
+    seg_b = np.searchsorted(bounds, stops_src - 1, side="right") - 1
+    return np.where(seg_a == seg_b, seg_a, -1).astype(np.int64)
+
+
+def gait_activity(windows: np.ndarray, fps: float) -> np.ndarray:
+    """Mean speed of the feet relative to the torso over each window (n, L, 15, 3) -> (n,),
+    in the windows' length unit per second: a gait moves the feet, standing and gesturing in
+    place barely do."""
+    rel = windows[:, :, _FEET] - windows[:, :, _TORSO : _TORSO + 1]
+    return np.linalg.norm(np.diff(rel, axis=1), axis=-1).mean(axis=(1, 2)) * fps
+
+
+def _steady(windows: np.ndarray, fps: float, min_activity: float) -> np.ndarray:
+    """Windows whose gait activity reaches ``min_activity`` times the clip's median."""
+    a = gait_activity(windows, fps)
+    return a >= min_activity * np.median(a)
+
+
+def _facing_cos_sin(windows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """cos and sin of each window's mean heading (as the unit features define it), shape (n, 1, 1)."""
+    side = (windows[:, :, _SIDE[1]] - windows[:, :, _SIDE[0]] + windows[:, :, _SIDE[3]] - windows[:, :, _SIDE[2]]).sum(axis=1)
+    fx, fz = side[:, 2], -side[:, 0]
+    norm = np.maximum(np.hypot(fx, fz), 1e-12)
+    return (fz / norm)[:, None, None], (fx / norm)[:, None, None]
+
+
+def scaled_amplitude(windows: np.ndarray, factor: float) -> np.ndarray:
+    """Windows (n, L, 15, 3) whose torso-relative motion about the clip's mean posture is scaled
+    by ``factor`` (shorter or longer steps and swings; the torso's path is kept). The mean
+    posture is taken in each window's facing frame, so a clip that turns is handled."""
+    torso = windows[:, :, _TORSO : _TORSO + 1]
+    rel = windows - torso
+    c, s = _facing_cos_sin(windows)
+    local = np.empty_like(rel)
+    local[..., 0] = c * rel[..., 0] - s * rel[..., 2]
+    local[..., 1] = rel[..., 1]
+    local[..., 2] = s * rel[..., 0] + c * rel[..., 2]
+    mean = local.mean(axis=(0, 1), keepdims=True)
+    local = mean + float(factor) * (local - mean)
+    out = np.empty_like(rel)
+    out[..., 0] = c * local[..., 0] + s * local[..., 2]
+    out[..., 1] = local[..., 1]
+    out[..., 2] = -s * local[..., 0] + c * local[..., 2]
+    return out + torso
+
+
+def mirror_positions(positions: np.ndarray) -> np.ndarray:
+    """The left-right mirror image of 15-joint positions (..., 15, 3): x negated, left and
+    right joints swapped."""
+    p = np.array(positions, dtype=float, copy=True)
+    p[..., 0] *= -1.0
+    return p[..., PERFORMER_MIRROR, :]
+
+
+def noisy_windows(windows: np.ndarray, kinds: np.ndarray, rng: np.random.Generator, *, offset_m: float) -> np.ndarray:
+    """Noisy copies of windows (n, L, 15, 3) for the background class, one noise kind per window.
+
+    Parameters
+    ----------
+    windows : ndarray of shape (n, L, 15, 3), world positions (not yet height-normalised).
+    kinds : ndarray of shape (n,), str — one of ``NOISE_KINDS`` per window.
+    offset_m : standard deviation of the ``offset`` displacement, metres (in the windows' units).
+
+    Returns
+    -------
+    ndarray of shape (n, L, 15, 3)
+    """
+    out = np.array(windows, dtype=float, copy=True)
+    n, L = out.shape[:2]
+    bad = set(np.unique(kinds)) - set(NOISE_KINDS)
+    if bad:
+        raise ValueError(f"noise kinds: unknown {sorted(bad)} (known: {NOISE_KINDS})")
+    k = np.flatnonzero(kinds == "freeze")
+    if k.size:
+        t0 = rng.integers(0, L, size=k.size)
+        held = out[k, t0][:, _LEGS] - out[k, t0][:, _TORSO : _TORSO + 1]  # (m, 6, 3)
+        out[k[:, None, None], np.arange(L)[None, :, None], _LEGS[None, None, :]] = (
+            out[k][:, :, _TORSO : _TORSO + 1] + held[:, None]
+        )
+    k = np.flatnonzero(kinds == "scramble")
+    if k.size:
+        perm = np.argsort(rng.random((k.size, L)), axis=1)
+        out[k] = out[k[:, None], perm]
+    k = np.flatnonzero(kinds == "offset")
+    if k.size:
+        out[k] += rng.normal(0.0, offset_m, size=(k.size, 1) + out.shape[2:])
+    return out
+
+
+def build_training_set(
+    cyclic: Sequence[tuple[str, PerformerMotion]],
+    non_cyclic: Sequence[PerformerMotion] = (),
+    *,
+    features: UnitFeatureSpec | None = None,
+    noise_ratio: float = 0.5,
+    noise_kinds: Sequence[str] = NOISE_KINDS,
+    offset_m: float = 0.15,
+    augment: bool = True,
+    cadences: Sequence[float] = (0.85, 1.2),
+    amplitudes: Sequence[float] = (0.7,),
+    min_activity: float = 0.5,
+    n_folds: int = 4,
+    random_state: int = 0,
+) -> TrainingSet:
+    """Label every window of the cyclic clips, add the background class, and assign folds.
+
+    Parameters
+    ----------
+    cyclic : (label, motion) per performer cyclic clip.
+    non_cyclic : real clips of the background class.
+    features : the unit-feature layout (default ``UnitFeatureSpec()``); clips at another rate
+        than ``features.fps`` are resampled to it.
+    noise_ratio : noisy background windows per (unaugmented) cyclic window.
+    noise_kinds : the kinds drawn from, uniformly (see :data:`NOISE_KINDS`).
+    offset_m : spread of the ``offset`` noise at the reference height, metres.
+    augment : add the mirrored windows and the ``cadences`` replays of the cyclic clips.
+    cadences : playback-speed factors of the cadence replays (> 1 faster).
+    amplitudes : factors of the stride replays (:func:`scaled_amplitude`).
+    min_activity : cyclic windows whose feet move (relative to the torso) slower than this
+        fraction of the clip's median are left out: the standing start and stop of a recorded
+        walk are not gait (0: keep every window).
+    n_folds : clip segments (cross-validation folds).
+    random_state : seed of the noise.
+
+    Returns
+    -------
+    TrainingSet
+    """
+    spec = features or UnitFeatureSpec()
+    L = spec.unit_frames
+    fps = spec.fps
+    rng = np.random.default_rng(random_state)
+    kinds_all = tuple(noise_kinds)
+    if noise_ratio > 0 and not kinds_all:
+        raise ValueError("noise_kinds: needs at least one kind when noise_ratio > 0")
+    names = [c[0] for c in cyclic]
+    if NON_CYCLIC in names:
+        raise ValueError(f"cyclic labels: {NON_CYCLIC!r} is the background class")
+    parts: dict[str, list] = {k: [] for k in ("X", "y", "groups", "source", "clip", "start")}
+    clip_names: list[str] = []
+
+    def add(windows: np.ndarray, label: str, source: str, clip: int, start: np.ndarray, groups: np.ndarray,
+            scale: float) -> None:
+        if windows.shape[0] == 0:
+            return
+        parts["X"].append(_unit_block_features(windows, fps, scale, spec))
+        parts["y"].append(np.full(windows.shape[0], label, dtype=object))
+        parts["source"].append(np.full(windows.shape[0], source, dtype=object))
+        parts["clip"].append(np.full(windows.shape[0], clip, dtype=np.int64))
+        parts["start"].append(np.asarray(start, dtype=np.int64))
+        parts["groups"].append(np.asarray(groups, dtype=np.int64))
+
+    def at_rate(m: PerformerMotion) -> PerformerMotion:
+        return m if abs(m.fps - fps) < 1e-9 else m.resample(fps)
+
+    for label, motion in cyclic:
+        m = at_rate(motion)
+        ci = len(clip_names)
+        clip_names.append(m.name or f"cyclic{ci}")
+        if m.n_frames < L:
+            continue
+        height = m.standing_height()
+        scale = reference_scale(height)
+        W = _windows(m.positions, L)
+        starts = np.arange(W.shape[0])
+        groups = _segment_groups(starts, starts + L, m.n_frames, n_folds)
+        keep = _steady(W, fps, min_activity)
+        W, starts, groups = W[keep], starts[keep], groups[keep]
+        add(W, label, "cyclic", ci, starts, groups, scale)
+        if augment:
+            add(mirror_positions(W), label, "mirror", ci, starts, groups, scale)
+            for a in amplitudes:
+                add(scaled_amplitude(W, a), label, "amplitude", ci, starts, groups, scale)
+            for f in cadences:
+                # replay at f x the speed: the clip as if recorded at fps * f, resampled to fps
+                p = resample_linear(m.positions, fps * float(f), fps)
+                if p.shape[0] < L:
+                    continue
+                Wc = _windows(p, L)
+                s_new = np.arange(Wc.shape[0])
+                src_a = np.floor(s_new * f).astype(np.int64)
+                src_b = np.minimum(np.ceil((s_new + L - 1) * f).astype(np.int64) + 1, m.n_frames)
+                keep = _steady(Wc, fps, min_activity)
+                Wc, src_a, src_b = Wc[keep], src_a[keep], src_b[keep]
+                add(Wc, label, "cadence", ci, src_a, _segment_groups(src_a, src_b, m.n_frames, n_folds), scale)
+        n_noise = int(round(noise_ratio * W.shape[0]))
+        if n_noise > 0:
+            pick = rng.integers(0, W.shape[0], size=n_noise)
+            kinds = np.array(kinds_all)[rng.integers(0, len(kinds_all), size=n_noise)]
+            noisy = noisy_windows(W[pick], kinds, rng, offset_m=offset_m / scale)
+            for kind in np.unique(kinds):
+                sel = kinds == kind
+                add(noisy[sel], NON_CYCLIC, f"noise:{kind}", ci, starts[pick][sel], groups[pick][sel], scale)
+
+    for motion in non_cyclic:
+        m = at_rate(motion)
+        ci = len(clip_names)
+        clip_names.append(m.name or f"non_cyclic{ci}")
+        if m.n_frames < L:
+            continue
+        W = _windows(m.positions, L)
+        starts = np.arange(W.shape[0])
+        add(W, NON_CYCLIC, "non_cyclic", ci, starts, _segment_groups(starts, starts + L, m.n_frames, n_folds),
+            reference_scale(m.standing_height()))
+
+    if not parts["X"]:
+        raise ValueError(f"no clip is at least one unit ({L} frames) long")
+    X = np.concatenate(parts["X"])
+    assert X.shape[1] == spec.n_features
+    return TrainingSet(
+        X=X,
+        y=np.concatenate(parts["y"]).astype(str),
+        groups=np.concatenate(parts["groups"]),
+        source=np.concatenate(parts["source"]).astype(str),
+        clip=np.concatenate(parts["clip"]),
+        start=np.concatenate(parts["start"]),
+        clip_names=tuple(clip_names),
+        features=spec,
+    )
+
+
+def _unique_motions(motions: Sequence[PerformerMotion]) -> list[PerformerMotion]:
+    seen: set[tuple[str, int]] = set()
+    out = []
+    for m in motions:
+        key = (m.name, m.n_frames)
+        if m.name and key in seen:
+            continue
+        seen.add(key)
+        out.append(m)
+    return out
+
+
+def spec_features(params: Parameters, features: UnitFeatureSpec | None = None) -> UnitFeatureSpec:
+    """The unit-feature layout for a spec's parameters: ``features`` (default layout) with the
+    spec's ``unit_frames`` and ``fps``."""
+    base = features or UnitFeatureSpec()
+    return replace(base, unit_frames=params.unit_frames, fps=params.fps)
+
+
+def design_training_set(design: DesignData, params: Parameters | None = None, *, use_range_clips: bool = True,
+                        features: UnitFeatureSpec | None = None, **kwargs: Any) -> TrainingSet:
+    """The training set of a loaded spec: its cyclic clips labelled with their motion names, its
+    non-cyclic clips (and, with ``use_range_clips``, its performer range-of-motion clips) as the
+    background class; ``kwargs`` go to :func:`build_training_set`."""
+    params = params or design.spec.parameters
+    cyclic = [(pair.name, perf) for pair, _, perf in design.cyclic]
+    background = list(design.non_cyclic) + (list(design.performer_range) if use_range_clips else [])
+    return build_training_set(cyclic, _unique_motions(background), features=spec_features(params, features), **kwargs)
+
+
+def design_classifier(
+    design: DesignData,
+    params: Parameters | None = None,
+    *,
+    classifier: MotionClassifier | None = None,
+    features: UnitFeatureSpec | None = None,
+    use_range_clips: bool = True,
+    **training_kwargs: Any,
+) -> tuple[MotionClassifier, dict[str, Any]]:
+    """Build the training set of a loaded spec and fit the motion classifier.
+
+    Parameters
+    ----------
+    design : the loaded spec (:func:`creature_puppet.io.assets.load_design_data`).
+    params : default: the spec's parameters (``fps``, ``unit_frames``).
+    classifier : an unfitted :class:`MotionClassifier` with other hyperparameters (default:
+        block-wise standardisation over the ``pos``/``vel``/``acc`` blocks, the default grid);
+        its ``features`` are set to the ones used here.
+    features : the unit-feature layout (default ``UnitFeatureSpec()``; ``unit_frames`` and
+        ``fps`` always come from ``params``).
+    use_range_clips : add the performer range-of-motion clips to the background class.
+    training_kwargs : passed to :func:`build_training_set` (``noise_ratio``, ``augment``, ...).
+
+    Returns
+    -------
+    classifier : the fitted MotionClassifier.
+    report : dict — samples per class and source, the chosen C and gamma, cross-validated
+        balanced accuracy, times (seconds).
+    """
+    params = params or design.spec.parameters
+    t0 = time.perf_counter()
+    spec = spec_features(params, features)
+    ts = design_training_set(design, params, use_range_clips=use_range_clips, features=spec, **training_kwargs)
+    t_build = time.perf_counter() - t0
+    if classifier is None:
+        classifier = MotionClassifier(blocks=spec.block_widths)
+    classifier = classifier.set_params(features=spec)
+    classifier.fit(ts.X, ts.y, groups=ts.groups)
+    cv = classifier.cv_results_
+    best = cv["best_index"]
+    report = {
+        "classes": [str(c) for c in classifier.classes_],
+        "n_samples": int(ts.X.shape[0]),
+        "n_features": int(ts.X.shape[1]),
+        "counts": ts.counts(),
+        "clips": list(ts.clip_names),
+        "features": spec.to_dict(),
+        "C": classifier.C_,
+        "gamma": classifier.gamma_,
+        "gamma_factor": cv["params"][best]["gamma_factor"],
+        "cv_balanced_accuracy": cv["mean_balanced_accuracy"][best] if cv["mean_balanced_accuracy"] else None,
+        "n_support": int(classifier.support_vectors_.shape[0]),
+        "train_accuracy": float(np.mean(classifier.predict(ts.X) == ts.y)),
+        "build_time_s": t_build,
+        "fit_time_s": classifier.fit_time_s_,
+    }
+    return classifier, report
+
