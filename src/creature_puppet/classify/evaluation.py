@@ -244,7 +244,7 @@ def leave_one_clip_out(
     out = []
     classes = sorted(set(labels))
     for ci, (motion, truth) in enumerate(zip(motions, labels)):
-        keep = ts.clip != ci
+        keep = (ts.clip != ci) & (ts.donor != ci)
         if np.unique(ts.y[keep]).size < 2:
             continue
         clf = clone(base).fit(ts.X[keep], ts.y[keep], groups=ts.groups[keep])

@@ -60,6 +60,10 @@ NOISE_KINDS = ("freeze", "scramble", "offset")
 _LEGS = np.array([PERFORMER_INDEX[m] for m in ("l_hip", "l_knee", "l_foot", "r_hip", "r_knee", "r_foot")])
 _TORSO = PERFORMER_INDEX["torso"]
 _SIDE = tuple(PERFORMER_INDEX[m] for m in ("l_hip", "r_hip", "l_shoulder", "r_shoulder"))
+_ARMS = tuple(
+    (np.array([PERFORMER_INDEX[f"{side}_elbow"], PERFORMER_INDEX[f"{side}_hand"]]), PERFORMER_INDEX[f"{side}_shoulder"])
+    for side in ("l", "r")
+)
 _FEET = np.array([PERFORMER_INDEX["l_foot"], PERFORMER_INDEX["r_foot"]])
 
 
@@ -73,10 +77,12 @@ class TrainingSet:
     y : ndarray of shape (n_samples,), str — class labels.
     groups : ndarray of shape (n_samples,), int — cross-validation fold (-1: straddles two).
     source : ndarray of shape (n_samples,), str — ``"cyclic"``, ``"mirror"``, ``"cadence"``,
+        ``"amplitude"``, ``"arms"``,
         ``"noise:<kind>"`` or ``"non_cyclic"``.
     clip : ndarray of shape (n_samples,), int — index into ``clip_names``.
     start : ndarray of shape (n_samples,), int — first frame of the window in its clip (of the
         source clip's frames, for every kind of copy).
+    donor : ndarray of shape (n_samples,), int — the clip that lent its arms (-1: none).
     clip_names : tuple of str
     features : UnitFeatureSpec — the layout of ``X``.
     """
@@ -87,6 +93,7 @@ class TrainingSet:
     source: np.ndarray
     clip: np.ndarray
     start: np.ndarray
+    donor: np.ndarray
     clip_names: tuple[str, ...]
     features: UnitFeatureSpec
 
@@ -154,6 +161,28 @@ def scaled_amplitude(windows: np.ndarray, factor: float) -> np.ndarray:
     return out + torso
 
 
+def transplant_arms(windows: np.ndarray, donors: np.ndarray, size_ratio: np.ndarray | float = 1.0) -> np.ndarray:
+    """Windows (n, L, 15, 3) with the elbows and hands of ``donors`` (n, L, 15, 3): each donor
+    arm, relative to its shoulder and to the donor's facing, is set on the receiver's shoulder in
+    the receiver's facing, scaled by ``size_ratio`` (receiver height / donor height, scalar or
+    (n,)). A walk with the arms of a wave is still a walk: the creature keeps its gait while
+    the performer's arms drive its free parts (SPEC section 4)."""
+    out = np.array(windows, dtype=float, copy=True)
+    cw, sw = _facing_cos_sin(windows)
+    cd, sd = _facing_cos_sin(donors)
+    k = np.broadcast_to(np.asarray(size_ratio, dtype=float), (windows.shape[0],))[:, None, None]
+    for arm, shoulder in _ARMS:
+        d = donors[:, :, arm] - donors[:, :, shoulder : shoulder + 1]  # (n, L, 2, 3)
+        x, z = d[..., 0], d[..., 2]
+        lx, lz = cd * x - sd * z, sd * x + cd * z  # into the donor's facing frame
+        e = np.empty_like(d)
+        e[..., 0] = (cw * lx + sw * lz) * k  # out of the receiver's facing frame
+        e[..., 1] = d[..., 1] * k
+        e[..., 2] = (-sw * lx + cw * lz) * k
+        out[:, :, arm] = windows[:, :, shoulder : shoulder + 1] + e
+    return out
+
+
 def mirror_positions(positions: np.ndarray) -> np.ndarray:
     """The left-right mirror image of 15-joint positions (..., 15, 3): x negated, left and
     right joints swapped."""
@@ -208,6 +237,7 @@ def build_training_set(
     augment: bool = True,
     cadences: Sequence[float] = (0.85, 1.2),
     amplitudes: Sequence[float] = (0.7,),
+    arm_ratio: float = 1.0,
     min_activity: float = 0.5,
     n_folds: int = 4,
     random_state: int = 0,
@@ -226,6 +256,8 @@ def build_training_set(
     augment : add the mirrored windows and the ``cadences`` replays of the cyclic clips.
     cadences : playback-speed factors of the cadence replays (> 1 faster).
     amplitudes : factors of the stride replays (:func:`scaled_amplitude`).
+    arm_ratio : cyclic windows given the arms of a background window (:func:`transplant_arms`),
+        per cyclic window, keeping the cyclic label; donors come from the same fold.
     min_activity : cyclic windows whose feet move (relative to the torso) slower than this
         fraction of the clip's median are left out: the standing start and stop of a recorded
         walk are not gait (0: keep every window).
@@ -246,13 +278,14 @@ def build_training_set(
     names = [c[0] for c in cyclic]
     if NON_CYCLIC in names:
         raise ValueError(f"cyclic labels: {NON_CYCLIC!r} is the background class")
-    parts: dict[str, list] = {k: [] for k in ("X", "y", "groups", "source", "clip", "start")}
+    parts: dict[str, list] = {k: [] for k in ("X", "y", "groups", "source", "clip", "start", "donor")}
     clip_names: list[str] = []
 
     def add(windows: np.ndarray, label: str, source: str, clip: int, start: np.ndarray, groups: np.ndarray,
-            scale: float) -> None:
+            scale: float, donor: np.ndarray | None = None) -> None:
         if windows.shape[0] == 0:
             return
+        parts["donor"].append(np.full(windows.shape[0], -1, dtype=np.int64) if donor is None else donor)
         parts["X"].append(_unit_block_features(windows, fps, scale, spec))
         parts["y"].append(np.full(windows.shape[0], label, dtype=object))
         parts["source"].append(np.full(windows.shape[0], source, dtype=object))
@@ -262,6 +295,21 @@ def build_training_set(
 
     def at_rate(m: PerformerMotion) -> PerformerMotion:
         return m if abs(m.fps - fps) < 1e-9 else m.resample(fps)
+
+    # the background clips' windows, first: they also lend their arms to the cyclic windows
+    background = []
+    for k, motion in enumerate(non_cyclic):
+        m = at_rate(motion)
+        if m.n_frames < L:
+            background.append(None)
+            continue
+        W = _windows(m.positions, L)
+        starts = np.arange(W.shape[0])
+        background.append((m, W, starts, _segment_groups(starts, starts + L, m.n_frames, n_folds), m.standing_height()))
+    pool = [(k, i) for k, b in enumerate(background) if b is not None for i in range(b[1].shape[0])]
+    pool_clip = np.array([k for k, _ in pool], dtype=np.int64)
+    pool_win = np.array([i for _, i in pool], dtype=np.int64)
+    pool_group = np.array([background[k][3][i] for k, i in pool], dtype=np.int64) if pool else np.zeros(0, np.int64)
 
     for label, motion in cyclic:
         m = at_rate(motion)
@@ -281,6 +329,17 @@ def build_training_set(
             add(mirror_positions(W), label, "mirror", ci, starts, groups, scale)
             for a in amplitudes:
                 add(scaled_amplitude(W, a), label, "amplitude", ci, starts, groups, scale)
+            n_arms = int(round(arm_ratio * W.shape[0])) if pool else 0
+            if n_arms > 0:
+                pick = rng.integers(0, W.shape[0], size=n_arms)
+                donor = np.empty(n_arms, dtype=np.int64)
+                for j, g in enumerate(groups[pick]):
+                    same = np.flatnonzero(pool_group == g) if g >= 0 else np.arange(pool_group.size)
+                    donor[j] = rng.choice(same if same.size else np.arange(pool_group.size))
+                D = np.stack([background[pool_clip[d]][1][pool_win[d]] for d in donor])
+                ratio = height / np.array([background[pool_clip[d]][4] for d in donor])
+                add(transplant_arms(W[pick], D, ratio), label, "arms", ci, starts[pick], groups[pick], scale,
+                    donor=len(cyclic) + pool_clip[donor])
             for f in cadences:
                 # replay at f x the speed: the clip as if recorded at fps * f, resampled to fps
                 p = resample_linear(m.positions, fps * float(f), fps)
@@ -302,16 +361,13 @@ def build_training_set(
                 sel = kinds == kind
                 add(noisy[sel], NON_CYCLIC, f"noise:{kind}", ci, starts[pick][sel], groups[pick][sel], scale)
 
-    for motion in non_cyclic:
-        m = at_rate(motion)
+    for motion, b in zip(non_cyclic, background):
         ci = len(clip_names)
-        clip_names.append(m.name or f"non_cyclic{ci}")
-        if m.n_frames < L:
+        clip_names.append(motion.name or f"non_cyclic{ci}")
+        if b is None:
             continue
-        W = _windows(m.positions, L)
-        starts = np.arange(W.shape[0])
-        add(W, NON_CYCLIC, "non_cyclic", ci, starts, _segment_groups(starts, starts + L, m.n_frames, n_folds),
-            reference_scale(m.standing_height()))
+        m, W, starts, groups, height = b
+        add(W, NON_CYCLIC, "non_cyclic", ci, starts, groups, reference_scale(height))
 
     if not parts["X"]:
         raise ValueError(f"no clip is at least one unit ({L} frames) long")
@@ -324,6 +380,7 @@ def build_training_set(
         source=np.concatenate(parts["source"]).astype(str),
         clip=np.concatenate(parts["clip"]),
         start=np.concatenate(parts["start"]),
+        donor=np.concatenate(parts["donor"]),
         clip_names=tuple(clip_names),
         features=spec,
     )

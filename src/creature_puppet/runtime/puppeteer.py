@@ -68,10 +68,14 @@ class Puppeteer:
         estimated from the leg length of the first frames (which does not depend on the pose).
     fade_s : cross-fade time when a DOF changes source (graph <-> pose mapping), seconds.
     speed_halflife_s : how quickly the creature's travel speed follows its gait, seconds.
+    max_step_factor : every DOF's change per tick is limited to this many times its largest
+        change per frame in the designed cycles (floored at a quarter of the fastest DOF's, in
+        range units), so a sensor glitch or a jump in the input (a T-pose first frame) cannot
+        pop the creature; the designed motion itself is never limited.
     """
 
     def __init__(self, model, *, performer_height_m: float | None = None, fade_s: float = 0.2,
-                 speed_halflife_s: float = 0.25, heading_halflife_s: float = 0.15):
+                 speed_halflife_s: float = 0.25, heading_halflife_s: float = 0.15, max_step_factor: float = 1.25):
         self.model = model
         p = model.parameters
         self.fps = float(p.fps)
@@ -96,7 +100,9 @@ class Puppeteer:
         self.graph = getattr(model, "graph", None)
         self.motion_names = tuple(model.cyclic)
         self.speeds = np.array([float(model.design.get("gait_speeds", {}).get(m, 0.0)) for m in self.motion_names])
-        self._graph_masks = self._motion_masks()
+        self._graph_masks, designed_step = self._motion_masks()
+        self._max_step = max_step_factor * designed_step
+        self._prev_out = np.zeros(n_dofs)
         self._fade_rate = 1.0 / max(fade_s * self.fps, 1.0)
         self._speed_k = 1.0 - 0.5 ** (self.dt / max(speed_halflife_s, 1e-6))
         self._heading_k = 1.0 - 0.5 ** (self.dt / max(heading_halflife_s, 1e-6))
@@ -115,19 +121,26 @@ class Puppeteer:
         self.reset()
 
     # ------------------------------------------------------------------ setup
-    def _motion_masks(self) -> np.ndarray:
+    def _motion_masks(self) -> tuple[np.ndarray, np.ndarray]:
         """(M, n_dofs) bool: the DOFs each cyclic motion drives (variation over its cycle above
-        2 % of the DOF's range)."""
+        2 % of the DOF's range); and (n_dofs,) the largest per-frame change of each DOF in the
+        designed cycles at the internal rate, floored at a quarter of the fastest (range units)."""
+        from ..core.motion import dofs_from_local
+
         M = len(self.motion_names)
         masks = np.zeros((M, self.table.n_dofs), dtype=bool)
         span = np.maximum(self.table.upper - self.table.lower, 1e-12)
+        step = np.zeros(self.table.n_dofs)
         for m, name in enumerate(self.motion_names):
             anim = self.model.character.animation(self.model.cyclic[name])
-            from ..core.motion import dofs_from_local
-
+            if abs(anim.fps - self.fps) > 1e-9:
+                anim = anim.resample(self.fps)
             d = dofs_from_local(self.model.character.skeleton, self.table, anim.local_rotations, anim.local_translations)
             masks[m] = self.table.active & (np.ptp(d, axis=0) > 0.02 * span)
-        return masks
+            if d.shape[0] > 1:
+                step = np.maximum(step, np.abs(np.diff(d, axis=0)).max(axis=0) / span)
+        floor = 0.25 * float(step[self.table.active].max(initial=0.0))
+        return masks, np.maximum(step, floor) * span
 
     def reset(self) -> None:
         """Forget the stream: the next frame starts a new performance."""
@@ -222,6 +235,11 @@ class Puppeteer:
         np.multiply(self._weight, self._y_graph - self._y_map, out=self._out)
         self._out += self._y_map
         np.clip(self._out, self._lower, self._upper, out=self._out)
+        if self.tick > 0:  # limit each DOF's change per tick (see max_step_factor)
+            self._out -= self._prev_out
+            np.clip(self._out, -self._max_step, self._max_step, out=self._out)
+            self._out += self._prev_out
+        self._prev_out[:] = self._out
         self._move_root(frame)
         self._state = PuppetState(self.tick, t, self._out, self._root, float(self._yaw), self._label, self._vertex,
                                   self._weight, perf_counter() - t_start)
