@@ -1,0 +1,129 @@
+"""The puppetry phase with the Fox model trained from examples/fox.toml, on real clips in none of its specs."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from creature_puppet.core.motion import PerformerMotion, dofs_from_local
+from creature_puppet.io.performer import read_performer
+from creature_puppet.runtime import NON_CYCLIC, Puppeteer, run_performance
+from creature_puppet.train import train
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+WALKS = ["cmu/cmu_02_01_walk", "cmu/cmu_05_01_walk", "cmu/cmu_06_01_walk", "cmu/cmu_07_06_walk",
+         "cmu/cmu_07_12_brisk_walk", "bandai/dataset-1_walk_normal_001", "bandai/dataset-2_walk_active_002",
+         "bandai/dataset-2_walk_elderly_001", "bandai/dataset-2_walk_youthful_003"]
+
+
+@pytest.fixture(scope="module")
+def fox(data_root):
+    return train(EXAMPLES / "fox.toml", data_root=data_root)
+
+
+def clip(data_root, name):
+    return read_performer(data_root / "human" / f"{name}.bvh")
+
+
+def designed_max_step(model):
+    sk, tab = model.character.skeleton, model.table
+    span = np.where(tab.active, tab.upper - tab.lower, 1.0)
+    out = 0.0
+    for anim_name in model.cyclic.values():
+        a = model.character.animation(anim_name)
+        d = dofs_from_local(sk, tab, a.local_rotations, a.local_translations)
+        out = max(out, float((np.abs(np.diff(d, axis=0)) / span)[:, tab.active].max()))
+    return out, span
+
+
+@pytest.mark.parametrize("name", WALKS)
+def test_walks_stay_in_the_walk_part_at_the_designed_cycle_length(fox, data_root, name):
+    g = fox.graph
+    walk = g.motion_names.index("walk")
+    perf = run_performance(fox, clip(data_root, name))
+    L = fox.parameters.unit_frames
+    after = perf.vertices[2 * L:]
+    assert np.mean(g.motion[after] == walk) >= 0.9
+    # the creature's walk cycle: ticks between entering the first walk vertex, whatever the performer's cadence
+    first = next(v for v in range(g.range_starts.size) if g.motion[v] == walk and g.kind[v] == 0)
+    enter = np.flatnonzero((perf.vertices[1:] == first) & (perf.vertices[:-1] != first)) + 1
+    cycles = np.diff(enter)
+    designed = fox.design["character_periods_frames"]["walk"]
+    assert cycles.size >= 1
+    assert np.all(np.abs(cycles - designed) <= 0.05 * designed)
+
+
+def test_cadence_does_not_change_the_creature_cycle(fox, data_root):
+    # the same walk played 30 % faster: the performer's cadence changes, the fox's cycle does not
+    m = clip(data_root, "cmu/cmu_06_01_walk")
+    fast = PerformerMotion(m.positions, m.fps * 1.3, m.name)
+    g = fox.graph
+    first = next(v for v in range(g.range_starts.size) if g.motion[v] == g.motion_names.index("walk") and g.kind[v] == 0)
+    for motion in (m, fast):
+        v = run_performance(fox, motion).vertices
+        enter = np.flatnonzero((v[1:] == first) & (v[:-1] != first)) + 1
+        assert np.all(np.diff(enter) == g.cycle_frames[g.motion_names.index("walk")])
+
+
+def test_raise_arm_is_non_cyclic_and_the_arm_dofs_follow(fox, data_root):
+    m = clip(data_root, "bandai/dataset-2_raise-up-left-hand_active_001")
+    perf = run_performance(fox, m)
+    L = fox.parameters.unit_frames
+    units = np.array(perf.labels)[L - 1 :: L]
+    assert np.mean(units == NON_CYCLIC) >= 0.9
+    hand = perf.performer[:, 5, 1]  # l_hand height at the tick times
+    tab = fox.table
+    arm = [i for i in np.flatnonzero(tab.active) if tab.names[i].startswith(("b_LeftUpperArm", "b_LeftForeArm"))]
+    corr = [abs(np.corrcoef(hand, perf.dofs[:, i])[0, 1]) for i in arm if np.ptp(perf.dofs[:, i]) > 1e-9]
+    assert max(corr) >= 0.8
+    # when the performer stands, the creature stands
+    speed = np.linalg.norm(np.diff(perf.root_position, axis=0), axis=1) * perf.fps
+    assert speed[-10:].max() < 0.05 * max(fox.design["gait_speeds"].values())
+
+
+@pytest.mark.parametrize("name", WALKS + ["cmu/cmu_02_03_run_jog", "cmu/cmu_06_02_walk_forward_dribble",
+                                          "bandai/dataset-2_run_active_002", "bandai/dataset-2_wave-both-hands_active_001",
+                                          "bandai/dataset-1_bow_happy_001", "cmu/cmu_02_05_punch_strike"])
+def test_no_pops(fox, data_root, name):
+    perf = run_performance(fox, clip(data_root, name))
+    limit, span = designed_max_step(fox)
+    steps = (np.abs(np.diff(perf.dofs, axis=0)) / span)[:, fox.table.active]
+    assert steps.max() <= 1.5 * limit
+
+
+def test_walking_moves_the_creature_at_its_gait_speed_along_the_heading(fox, data_root):
+    m = clip(data_root, "bandai/dataset-1_walk_normal_001")
+    perf = run_performance(fox, m)
+    v = np.diff(perf.root_position, axis=0) * perf.fps
+    speed = np.linalg.norm(v, axis=1)
+    assert abs(np.median(speed[30:]) - fox.design["gait_speeds"]["walk"]) < 0.1 * fox.design["gait_speeds"]["walk"]
+    # direction of travel follows the performer's facing
+    travel = np.arctan2(v[30:, 0], v[30:, 2])
+    d = (travel - perf.root_yaw[31:] + np.pi) % (2 * np.pi) - np.pi
+    assert np.abs(d).max() < 1e-6
+
+
+def test_deterministic_and_rate_independent(fox, data_root):
+    m = clip(data_root, "cmu/cmu_05_01_walk").resample(30.0)
+    a = run_performance(fox, m)
+    b = run_performance(fox, m)
+    assert np.array_equal(a.dofs, b.dofs) and a.labels == b.labels
+    # the same motion at 120 Hz with jittery timestamps: resampled by timestamp to the same ticks
+    hi = m.resample(120.0)
+    pup = Puppeteer(fox, performer_height_m=m.upright_height())
+    rng = np.random.default_rng(0)
+    t = np.arange(hi.n_frames) / 120.0 + rng.uniform(-0.002, 0.002, hi.n_frames)
+    t[0] = 0.0
+    t = np.maximum.accumulate(t + np.arange(hi.n_frames) * 1e-9)
+    rows = []
+    pup.on_tick = lambda st: rows.append(st.dofs.copy())
+    for k in range(hi.n_frames):
+        # positions at the jittered times (what a real 120 Hz sensor would report)
+        x = np.clip(t[k] * 30.0, 0, m.n_frames - 1)
+        i = min(int(x), m.n_frames - 2)
+        pup.step(m.positions[i] + (m.positions[i + 1] - m.positions[i]) * (x - i), t[k])
+    n = min(len(rows), a.n_ticks)
+    assert n >= a.n_ticks - 1
+    span = np.where(fox.table.active, fox.table.upper - fox.table.lower, 1.0)
+    err = np.abs(np.array(rows[:n]) - a.dofs[:n]) / span
+    assert np.median(err) < 1e-3 and np.percentile(err, 99) < 0.05
