@@ -7,7 +7,7 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
 OUT    ?= out/demo
 
-.PHONY: demo test install test-tools lint clean
+.PHONY: demo test bench install test-tools lint clean
 
 install: $(STAMP)
 
@@ -35,6 +35,11 @@ test-tools: tools/node_modules/.stamp
 
 test: $(STAMP) test-tools
 	$(BIN)/python -m pytest
+
+# speed targets (pytest-benchmark) and the bench report; not part of make test
+bench: $(STAMP)
+	$(BIN)/python -m pytest benchmarks --benchmark-enable -p no:cacheprovider
+	$(BIN)/creature-puppet bench
 
 lint: $(STAMP)
 	$(BIN)/ruff check src tests
