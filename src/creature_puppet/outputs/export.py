@@ -140,9 +140,10 @@ def _preview_frames(model, perf: Performance, *, size_px=(720, 360), every: int 
     plt.close(fig)
 
 
-def write_preview(path: str | Path, model, perf: Performance, *, fps: float = 15.0, size_px=(720, 360)) -> int:
+def write_preview(path: str | Path, model, perf: Performance, *, fps: float = 15.0, size_px=(720, 360),
+                  frame: int | None = None) -> int:
     """A side-by-side preview, performer | creature: ``.gif`` (animated, at ``fps``) or ``.png``
-    (the middle frame). Returns the number of frames drawn."""
+    (``frame``, default the middle one). Returns the number of frames drawn."""
     from PIL import Image
 
     path = Path(path)
@@ -150,7 +151,7 @@ def write_preview(path: str | Path, model, perf: Performance, *, fps: float = 15
     if suffix not in (".gif", ".png"):
         raise InputError(f"preview format {suffix!r} not supported (use .gif or .png)", path)
     if suffix == ".png":
-        mid = perf.n_ticks // 2
+        mid = perf.n_ticks // 2 if frame is None else int(np.clip(frame, 0, perf.n_ticks - 1))
         sub = Performance(perf.fps, perf.dofs[mid:mid + 1], perf.root_position[mid:mid + 1], perf.root_yaw[mid:mid + 1],
                           perf.labels[mid:mid + 1], perf.vertices[mid:mid + 1], perf.from_graph[mid:mid + 1],
                           perf.step_s[mid:mid + 1], perf.performer[mid:mid + 1])
