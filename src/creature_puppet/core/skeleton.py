@@ -41,6 +41,30 @@ def depth_levels(parents: np.ndarray) -> list[np.ndarray]:
     return [np.flatnonzero(depth == d) for d in range(int(depth.max(initial=0)) + 1)]
 
 
+def joint_chains(parents: np.ndarray) -> list[list[int]]:
+    """Chains of joints (a leg, the tail, the neck and head): a joint starts a new chain when it
+    is a root or its parent has more than one child; otherwise it continues its parent's.
+
+    Parameters
+    ----------
+    parents : ndarray of shape (n_joints,), int — parents first.
+    """
+    parents = np.asarray(parents)
+    n = parents.shape[0]
+    n_children = np.bincount(parents[parents >= 0], minlength=n)
+    chains: list[list[int]] = []
+    chain_of = np.full(n, -1)
+    for j in range(n):
+        p = parents[j]
+        if p < 0 or n_children[p] != 1:
+            chain_of[j] = len(chains)
+            chains.append([j])
+        else:
+            chain_of[j] = chain_of[p]
+            chains[chain_of[p]].append(j)
+    return chains
+
+
 def forward_kinematics(
     parents: np.ndarray,
     local_rotations: np.ndarray,

@@ -12,22 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..core.skeleton import Skeleton
-
-
-def _chains(skeleton: Skeleton) -> list[list[int]]:
-    n_children = np.bincount(skeleton.parents[skeleton.parents >= 0], minlength=skeleton.n_joints)
-    groups: list[list[int]] = []
-    group_of = np.full(skeleton.n_joints, -1)
-    for j in range(skeleton.n_joints):
-        p = skeleton.parents[j]
-        if p < 0 or n_children[p] != 1:
-            group_of[j] = len(groups)
-            groups.append([j])
-        else:
-            group_of[j] = group_of[p]
-            groups[group_of[p]].append(j)
-    return groups
+from ..core.skeleton import Skeleton, joint_chains
 
 
 def contact_joints(skeleton: Skeleton, positions: np.ndarray, *, height_fraction: float = 0.12,
@@ -51,7 +36,7 @@ def contact_joints(skeleton: Skeleton, positions: np.ndarray, *, height_fraction
     lowest = h[:, moves].min() if moves.any() else h.min()
     height = max(float(np.ptp(h)), 1e-9)
     feet = []
-    for chain in _chains(skeleton):
+    for chain in joint_chains(skeleton.parents):
         c = np.asarray(chain)
         c = c[moves[c]]
         if c.size == 0:

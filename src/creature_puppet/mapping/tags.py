@@ -26,25 +26,14 @@ import numpy as np
 from ..core import quat
 from ..core.conventions import PERFORMER_INDEX, PERFORMER_JOINTS
 from ..core.motion import heading_from_positions
-from ..core.skeleton import Skeleton
+from ..core.skeleton import Skeleton, joint_chains
 from ..features.cycles import character_cycle_samples, performer_cycle
 from ..io.assets import DesignData
 
 
 def joint_groups(skeleton: Skeleton) -> list[list[int]]:
-    """Chains of joints: a joint starts a new group when it is a root or its parent branches."""
-    groups: list[list[int]] = []
-    group_of = np.full(skeleton.n_joints, -1)
-    n_children = np.bincount(skeleton.parents[skeleton.parents >= 0], minlength=skeleton.n_joints)
-    for j in range(skeleton.n_joints):
-        p = skeleton.parents[j]
-        if p < 0 or n_children[p] != 1:
-            group_of[j] = len(groups)
-            groups.append([j])
-        else:
-            group_of[j] = group_of[p]
-            groups[group_of[p]].append(j)
-    return groups
+    """The character's joint groups: its chains (see :func:`creature_puppet.core.skeleton.joint_chains`)."""
+    return joint_chains(skeleton.parents)
 
 
 def group_pattern(names: tuple[str, ...], group: list[int]) -> str:
