@@ -1,7 +1,7 @@
 """Motion classifier (SPEC section 2): unit features, the RBF-SVM classifier evaluated in numpy,
 its training set and design from a spec, and its evaluation on held-out clips."""
 
-from .classifier import NON_CYCLIC, MotionClassifier, ovr_from_ovo
+from .classifier import NON_CYCLIC, PROBABILITY_METHODS, MotionClassifier, ovr_from_ovo
 from .evaluation import (
     DEFAULT_TRUTH,
     GESTURE_LABELS,
@@ -18,10 +18,12 @@ from .training import (
     build_training_set,
     design_classifier,
     design_training_set,
+    gait_activity,
     mirror_positions,
+    noisy_windows,
     scaled_amplitude,
     spec_features,
-    noisy_windows,
+    transplant_arms,
 )
 from .units import UPPER_BODY, UnitFeatureSpec, unit_features, unit_starts, window_features
 
@@ -30,24 +32,27 @@ __all__ = [
     "GESTURE_LABELS",
     "NOISE_KINDS",
     "NON_CYCLIC",
+    "PROBABILITY_METHODS",
     "UPPER_BODY",
     "Evaluation",
-    "airborne_fraction",
     "MotionClassifier",
     "TrainingSet",
     "UnitFeatureSpec",
+    "airborne_fraction",
     "build_training_set",
     "classify_clip",
     "design_classifier",
     "design_training_set",
     "evaluate_classifier",
+    "gait_activity",
     "heldout_clips",
     "leave_one_clip_out",
     "mirror_positions",
-    "scaled_amplitude",
-    "spec_features",
     "noisy_windows",
     "ovr_from_ovo",
+    "scaled_amplitude",
+    "spec_features",
+    "transplant_arms",
     "unit_features",
     "unit_starts",
     "window_features",

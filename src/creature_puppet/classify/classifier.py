@@ -186,7 +186,7 @@ class MotionClassifier(ClassifierMixin, BaseEstimator):
                 raise ValueError(f"block_weights: expected {len(widths)} positive numbers, got {self.block_weights!r}")
             scale = np.empty(X.shape[1])
             start = 0
-            for w, wt in zip(widths, weights):
+            for w, wt in zip(widths, weights, strict=True):
                 sl = slice(start, start + w)
                 rms = np.sqrt(np.mean((X[:, sl] - offset[sl]) ** 2))
                 scale[sl] = (rms if rms > 1e-12 else 1.0) / wt

@@ -135,7 +135,8 @@ class Evaluation:
         head = " " * w + " | " + " ".join(f"{c:>{w}}" for c in self.classes) + " | recall"
         lines = [head, "-" * len(head)]
         for r, t in enumerate(self.truths):
-            lines.append(f"{t:>{w}} | " + " ".join(f"{v:>{w}d}" for v in self.confusion[r]) + f" | {self.recall(t):.3f}")
+            rec = f"{self.recall(t):.3f}" if t in self.classes else "-"
+            lines.append(f"{t:>{w}} | " + " ".join(f"{v:>{w}d}" for v in self.confusion[r]) + f" | {rec}")
         return "\n".join(lines)
 
     def to_dict(self) -> dict[str, Any]:
@@ -243,7 +244,7 @@ def leave_one_clip_out(
     base = base.set_params(features=spec)
     out = []
     classes = sorted(set(labels))
-    for ci, (motion, truth) in enumerate(zip(motions, labels)):
+    for ci, (motion, truth) in enumerate(zip(motions, labels, strict=True)):
         keep = (ts.clip != ci) & (ts.donor != ci)
         if np.unique(ts.y[keep]).size < 2:
             continue

@@ -11,6 +11,11 @@ Training windows
   other foot is still a walk), by the clip replayed at other cadences (``cadences``: 0.85x and
   1.2x) and by its motion about the mean posture scaled to shorter steps (``amplitudes``: 0.7x):
   a designer records one cadence and stride, performers walk at theirs.
+  Optionally (``arm_ratio`` > 0) cyclic windows also get the arms of background windows
+  (:func:`transplant_arms`), so that walking while waving stays "walk" as SPEC section 4 wants.
+  Off by default: measured on the Fox spec's held-out clips it trades gestures for walks
+  (``arm_ratio=0.3``: Bandai dataset-1 walks 0.885 -> 0.964 but its gestures 0.997 -> 0.857
+  labelled non-cyclic; the demo's walk-while-raising-an-arm units 0.00 -> 0.67 labelled walk).
 * **The background class** ``non_cyclic``:
 
   - every window of the spec's real non-cyclic clips (``[non_cyclic] performer``) and of its
@@ -100,7 +105,7 @@ class TrainingSet:
     def counts(self) -> dict[str, int]:
         """Samples per (label, source), e.g. ``{"walk/cyclic": 264, ...}``."""
         keys, n = np.unique(np.char.add(np.char.add(self.y.astype(str), "/"), self.source.astype(str)), return_counts=True)
-        return {str(k): int(c) for k, c in zip(keys, n)}
+        return {str(k): int(c) for k, c in zip(keys, n, strict=True)}
 
 
 def _windows(p: np.ndarray, L: int) -> np.ndarray:
@@ -237,7 +242,7 @@ def build_training_set(
     augment: bool = True,
     cadences: Sequence[float] = (0.85, 1.2),
     amplitudes: Sequence[float] = (0.7,),
-    arm_ratio: float = 1.0,
+    arm_ratio: float = 0.0,
     min_activity: float = 0.5,
     n_folds: int = 4,
     random_state: int = 0,
@@ -298,7 +303,7 @@ def build_training_set(
 
     # the background clips' windows, first: they also lend their arms to the cyclic windows
     background = []
-    for k, motion in enumerate(non_cyclic):
+    for motion in non_cyclic:
         m = at_rate(motion)
         if m.n_frames < L:
             background.append(None)
@@ -361,7 +366,7 @@ def build_training_set(
                 sel = kinds == kind
                 add(noisy[sel], NON_CYCLIC, f"noise:{kind}", ci, starts[pick][sel], groups[pick][sel], scale)
 
-    for motion, b in zip(non_cyclic, background):
+    for motion, b in zip(non_cyclic, background, strict=True):
         ci = len(clip_names)
         clip_names.append(motion.name or f"non_cyclic{ci}")
         if b is None:

@@ -11,6 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.interpolate import CubicSpline
 
 from ..core import quat
 from ..core.conventions import PERFORMER_INDEX
@@ -119,8 +120,13 @@ def performer_cycle(
     fps = motion.fps
     period, score = autocorrelation_period(sig, int(round(min_period_s * fps)), int(round(max_period_s * fps)))
     fwd = sig[:, _LIMBS.index("l_foot") * 3 + 2]
-    first = fwd[: int(np.ceil(period)) + 1]
-    start = float(np.argmax(first))
+    # phase 0: the first clear forward peak of the left foot (a clip may start from standing,
+    # with short first steps whose peaks are not heel strikes of the steady gait)
+    level = np.median(fwd) + 0.5 * (np.percentile(fwd, 95) - np.median(fwd))
+    inner = np.arange(1, fwd.size - 1)
+    peaks = inner[(fwd[inner] >= fwd[inner - 1]) & (fwd[inner] > fwd[inner + 1]) & (fwd[inner] >= level)]
+    peaks = peaks[peaks <= fwd.size - 1 - period]
+    start = float(peaks[0]) if peaks.size else float(np.argmax(fwd[: int(np.ceil(period)) + 1]))
     n_cycles = int(np.floor((motion.n_frames - 1 - start) / period))
     if n_cycles < 1:
         # not a whole period after the heel strike: start at the beginning instead
@@ -131,40 +137,106 @@ def performer_cycle(
     return PerformerCycle(period_frames=period, start_frame=start, n_cycles=n_cycles, score=score, fps=fps)
 
 
-def character_period_frames(values: np.ndarray, *, closed_tol: float = 1e-3) -> float:
-    """Period, in frames, of one cycle of a character animation given as per-frame DOF values
-    (n_frames, n_dofs): ``n_frames - 1`` for a closed loop (the last frame repeats the first);
-    for an open loop the gap from the last frame back to the first is estimated from the
-    animation's own mean per-frame step, so the wrap is as fast as the motion around it."""
-    v = np.asarray(values, dtype=float)
-    n = v.shape[0]
-    if n < 2:
-        raise ValueError("an animation cycle needs at least two frames")
-    span = np.ptp(v, axis=0)
-    scale = np.where(span > 1e-9, span, 1.0)
-    gap = np.linalg.norm((v[0] - v[-1]) / scale)
-    if gap <= closed_tol * np.sqrt(v.shape[1]):
-        return float(n - 1)
-    steps = np.linalg.norm(np.diff(v, axis=0) / scale, axis=1)
-    mean_step = float(np.mean(steps)) if steps.size else 0.0
-    if mean_step <= 1e-12:
-        return float(n)
-    return float(n - 1) + float(np.clip(gap / mean_step, 0.5, 3.0))
+def smoothstep(x: np.ndarray) -> np.ndarray:
+    """3x^2 - 2x^3 on [0, 1], clipped outside."""
+    x = np.clip(x, 0.0, 1.0)
+    return x * x * (3.0 - 2.0 * x)
 
 
-def character_cycle_samples(values: np.ndarray, n_samples: int, period_frames: float | None = None) -> np.ndarray:
-    """``n_samples`` phase samples of one cycle of a character animation (n_frames, ...).
+def seamless_cycle(
+    values: np.ndarray,
+    *,
+    scale: np.ndarray | None = None,
+    sampled_end_gap: float = 0.0,
+    closed_tol: float = 0.05,
+    max_gap: float = 3.0,
+    wrap_window: int | None = None,
+) -> tuple[np.ndarray, float]:
+    """One seamless cycle of a cyclic animation sampled at the internal rate.
 
-    Sample k is at frame ``k * period / n_samples``; between the last frame and the period
-    (an open loop's wrap) values are interpolated towards the first frame.
+    Parameters
+    ----------
+    values : ndarray of shape (n_frames, n_dofs) — the animation's DOF frames.
+    scale : ndarray of shape (n_dofs,), optional — DOF ranges; DOFs with a zero scale are
+        ignored when measuring the wrap gap. Default: each DOF's span in ``values``.
+    sampled_end_gap : float — frames from the last sample to the end of the source's key range
+        (``source_duration_s * fps - (n_frames - 1)``, in [0, 1)); the wrap is at least this long.
+    closed_tol : float — the loop is closed with a duplicated last frame when the gap between
+        the last and the first frame is below this fraction of a frame's step (and
+        ``sampled_end_gap`` is 0).
+    max_gap : float — longest wrap gap, frames.
+    wrap_window : int, optional — frames on each side of the wrap over which a DOF's mismatch
+        is spread (default ``min(10, (n_frames - 1) // 4)``, at least 2).
+
+    Returns
+    -------
+    cycle : ndarray of shape (T, n_dofs) — frames 0 .. T-1 of one period; frame T would be frame 0.
+    period_frames : float — the period P in source frames (T = round(P)).
     """
-    v = np.asarray(values, dtype=float)
-    n = v.shape[0]
-    period = character_period_frames(v.reshape(n, -1)) if period_frames is None else period_frames
-    t = np.arange(n_samples) * period / n_samples
-    out = _interp_frames(v, np.minimum(t, n - 1))
-    wrap = t > n - 1
-    if np.any(wrap):
-        w = ((t[wrap] - (n - 1)) / max(period - (n - 1), 1e-9)).reshape((-1,) + (1,) * (v.ndim - 1))
-        out[wrap] = v[-1] * (1 - w) + v[0] * w
-    return out
+    y = np.asarray(values, dtype=float)
+    if y.ndim != 2:
+        raise ValueError(f"values: expected shape (n_frames, n_dofs), got {y.shape}")
+    n = y.shape[0]
+    if n < 3:
+        raise ValueError(f"a cycle needs at least 3 frames, got {n}")
+    s = np.ptp(y, axis=0) if scale is None else np.asarray(scale, dtype=float)
+    moving = s > 1e-9
+    if not np.any(moving):
+        return y[:-1].copy(), float(n - 1)
+    z = y[:, moving] / s[moving]
+    gap = float(np.linalg.norm(z[0] - z[-1]))
+    speed = 0.5 * (float(np.linalg.norm(z[-1] - z[-2])) + float(np.linalg.norm(z[1] - z[0])))
+    if speed <= 1e-12:
+        speed = float(np.mean(np.linalg.norm(np.diff(z, axis=0), axis=1)))
+    end_gap = max(float(sampled_end_gap), 0.0)
+    if end_gap < 1e-3 and gap <= closed_tol * max(speed, 1e-12):
+        return y[:-1].copy(), float(n - 1)  # closed loop: the last frame repeats the first
+    g = gap / speed if speed > 1e-12 else 1.0
+    g = float(np.clip(max(g, end_gap), 0.05, max_gap))
+    period = float(n - 1) + g
+    # A DOF whose jump across the wrap is not what its own speed there gives (an authoring seam:
+    # a tail tip that snaps back) keeps a mismatch m = y_0 - (y_last + g * v); half of it is
+    # spread over the last frames and half over the first, with smoothstep ramps, so every
+    # DOF crosses the wrap at its own speed.
+    v_wrap = 0.5 * ((y[-1] - y[-2]) + (y[1] - y[0]))
+    mismatch = y[0] - (y[-1] + g * v_wrap)
+    w = int(wrap_window) if wrap_window is not None else min(10, (n - 1) // 4)
+    w = max(2, min(w, (n - 1) // 2))
+    ramp = smoothstep(np.arange(1, w + 1) / w)  # rises to 1 at the frames next to the wrap
+    y = y.copy()
+    y[n - w :] += 0.5 * ramp[:, None] * mismatch
+    y[:w] -= 0.5 * ramp[::-1, None] * mismatch
+    n_out = max(int(round(period)), 2)
+    knots = np.append(np.arange(n, dtype=float), period)
+    spline = CubicSpline(knots, np.concatenate([y, y[:1]], axis=0), bc_type="periodic", axis=0)
+    return spline(np.arange(n_out) * period / n_out), period
+
+
+def sampled_end_gap(source_duration_s: float | None, fps: float, n_frames: int) -> float:
+    """Frames from the last sample of an animation sampled at ``fps`` to the end of its source
+    key range, in [0, 1) (0 when the key range is a whole number of frames or unknown)."""
+    if source_duration_s is None:
+        return 0.0
+    gap = float(np.clip(source_duration_s * fps - (n_frames - 1), 0.0, 1.0))
+    return 0.0 if gap < 1e-3 else gap
+
+
+def character_period_frames(values: np.ndarray, *, scale: np.ndarray | None = None,
+                            sampled_end_gap: float = 0.0) -> float:
+    """Period, in frames, of one cycle of a character animation given as per-frame DOF values
+    (n_frames, n_dofs): see :func:`seamless_cycle` (a closed loop's last frame repeats the
+    first; an open loop wraps at the animation's own speed; ``sampled_end_gap`` is the part of
+    a frame between the last sample and the end of the source keys)."""
+    return seamless_cycle(values, scale=scale, sampled_end_gap=sampled_end_gap)[1]
+
+
+def character_cycle_samples(values: np.ndarray, n_samples: int, *, scale: np.ndarray | None = None,
+                            sampled_end_gap: float = 0.0) -> np.ndarray:
+    """``n_samples`` phase samples of one cycle of a character animation (n_frames, n_dofs):
+    sample k is at phase k / n_samples of the seamless cycle (see :func:`seamless_cycle`)."""
+    cycle, _ = seamless_cycle(values, scale=scale, sampled_end_gap=sampled_end_gap)
+    T = cycle.shape[0]
+    u = np.arange(n_samples) * T / n_samples
+    i0 = np.floor(u).astype(np.int64) % T
+    w = (u - np.floor(u))[:, None]
+    return cycle[i0] * (1.0 - w) + cycle[(i0 + 1) % T] * w

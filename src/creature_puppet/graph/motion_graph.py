@@ -76,11 +76,11 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components
 
 from ..config import Parameters
+from ..features.cycles import sampled_end_gap, seamless_cycle, smoothstep
 
 if TYPE_CHECKING:
     from ..io.assets import DesignData
@@ -440,75 +440,6 @@ def start_vertex(graph: MotionGraph, motion_index: int) -> int:
 # --- cycles and units -----------------------------------------------------------------------
 
 
-def seamless_cycle(
-    values: np.ndarray,
-    *,
-    scale: np.ndarray | None = None,
-    sampled_end_gap: float = 0.0,
-    closed_tol: float = 0.05,
-    max_gap: float = 3.0,
-    wrap_window: int | None = None,
-) -> tuple[np.ndarray, float]:
-    """One seamless cycle of a cyclic animation sampled at the internal rate.
-
-    Parameters
-    ----------
-    values : ndarray of shape (n_frames, n_dofs) — the animation's DOF frames.
-    scale : ndarray of shape (n_dofs,), optional — DOF ranges; DOFs with a zero scale are
-        ignored when measuring the wrap gap. Default: each DOF's span in ``values``.
-    sampled_end_gap : float — frames from the last sample to the end of the source's key range
-        (``source_duration_s * fps - (n_frames - 1)``, in [0, 1)); the wrap is at least this long.
-    closed_tol : float — the loop is closed with a duplicated last frame when the gap between
-        the last and the first frame is below this fraction of a frame's step (and
-        ``sampled_end_gap`` is 0).
-    max_gap : float — longest wrap gap, frames.
-    wrap_window : int, optional — frames on each side of the wrap over which a DOF's mismatch
-        is spread (default ``min(10, (n_frames - 1) // 4)``, at least 2).
-
-    Returns
-    -------
-    cycle : ndarray of shape (T, n_dofs) — frames 0 .. T-1 of one period; frame T would be frame 0.
-    period_frames : float — the period P in source frames (T = round(P)).
-    """
-    y = np.asarray(values, dtype=float)
-    if y.ndim != 2:
-        raise ValueError(f"values: expected shape (n_frames, n_dofs), got {y.shape}")
-    n = y.shape[0]
-    if n < 3:
-        raise ValueError(f"a cycle needs at least 3 frames, got {n}")
-    s = np.ptp(y, axis=0) if scale is None else np.asarray(scale, dtype=float)
-    moving = s > 1e-9
-    if not np.any(moving):
-        return y[:-1].copy(), float(n - 1)
-    z = y[:, moving] / s[moving]
-    gap = float(np.linalg.norm(z[0] - z[-1]))
-    speed = 0.5 * (float(np.linalg.norm(z[-1] - z[-2])) + float(np.linalg.norm(z[1] - z[0])))
-    if speed <= 1e-12:
-        speed = float(np.mean(np.linalg.norm(np.diff(z, axis=0), axis=1)))
-    end_gap = max(float(sampled_end_gap), 0.0)
-    if end_gap < 1e-3 and gap <= closed_tol * max(speed, 1e-12):
-        return y[:-1].copy(), float(n - 1)  # closed loop: the last frame repeats the first
-    g = gap / speed if speed > 1e-12 else 1.0
-    g = float(np.clip(max(g, end_gap), 0.05, max_gap))
-    period = float(n - 1) + g
-    # A DOF whose jump across the wrap is not what its own speed there gives (an authoring seam:
-    # a tail tip that snaps back) keeps a mismatch m = y_0 - (y_last + g * v); half of it is
-    # spread over the last frames and half over the first, with smoothstep ramps, so every
-    # DOF crosses the wrap at its own speed.
-    v_wrap = 0.5 * ((y[-1] - y[-2]) + (y[1] - y[0]))
-    mismatch = y[0] - (y[-1] + g * v_wrap)
-    w = int(wrap_window) if wrap_window is not None else min(10, (n - 1) // 4)
-    w = max(2, min(w, (n - 1) // 2))
-    ramp = _smoothstep(np.arange(1, w + 1) / w)  # rises to 1 at the frames next to the wrap
-    y = y.copy()
-    y[n - w :] += 0.5 * ramp[:, None] * mismatch
-    y[:w] -= 0.5 * ramp[::-1, None] * mismatch
-    n_out = max(int(round(period)), 2)
-    knots = np.append(np.arange(n, dtype=float), period)
-    spline = CubicSpline(knots, np.concatenate([y, y[:1]], axis=0), bc_type="periodic", axis=0)
-    return spline(np.arange(n_out) * period / n_out), period
-
-
 def unit_bounds(n_frames: int, unit_frames: int) -> np.ndarray:
     """Start frames of the motion units tiling a cycle of ``n_frames``: ``round(n_frames / L)``
     units (at least one) whose lengths differ by at most one frame, longer ones first.
@@ -529,11 +460,6 @@ def unit_bounds(n_frames: int, unit_frames: int) -> np.ndarray:
 # --- transitions ----------------------------------------------------------------------------
 
 
-def _smoothstep(x: np.ndarray) -> np.ndarray:
-    x = np.clip(x, 0.0, 1.0)
-    return x * x * (3.0 - 2.0 * x)
-
-
 def _transition_frames(
     ca: np.ndarray, a0: int, i: int, cb: np.ndarray, b0: int, b1: int, j: int, n_insert: int, region: tuple[int, int]
 ) -> np.ndarray:
@@ -548,7 +474,7 @@ def _transition_frames(
     lo, hi = region
     w = np.where(p >= hi, 1.0, 0.0)
     inside = (p >= lo) & (p < hi)
-    w[inside] = _smoothstep((p[inside] - lo + 1) / (hi - lo + 1))
+    w[inside] = smoothstep((p[inside] - lo + 1) / (hi - lo + 1))
     return (1.0 - w)[:, None] * fa + w[:, None] * fb
 
 
@@ -974,10 +900,7 @@ def _design_cycles(design: DesignData, params: Parameters) -> tuple[list[str], l
 
             dofs = resample_linear(dofs, fps_motion, params.fps)
             fps_motion = params.fps
-        if src is not None:
-            end_gap = float(np.clip(src * fps_motion - (dofs.shape[0] - 1), 0.0, 1.0))
-            if end_gap < 1e-3:
-                end_gap = 0.0
+        end_gap = sampled_end_gap(src, fps_motion, dofs.shape[0])
         cycle, period = seamless_cycle(dofs, scale=np.where(scale > 1e-9, scale, 0.0), sampled_end_gap=end_gap)
         names.append(name)
         cycles.append(cycle)

@@ -15,7 +15,12 @@ import numpy as np
 from ..config import Parameters
 from ..core.motion import DofTable, PerformerMotion
 from ..core.skeleton import Skeleton
-from ..features.cycles import character_cycle_samples, character_period_frames, performer_cycle
+from ..features.cycles import (
+    character_cycle_samples,
+    character_period_frames,
+    performer_cycle,
+    sampled_end_gap,
+)
 from ..features.pose import PoseFeatureSpec, pose_features
 from ..io.assets import DesignData
 from .feature_mapping import CyclePair, MappingInputs, PoseMapping, design_feature_mapping
@@ -89,6 +94,17 @@ def _phase_shift(Xc: np.ndarray, Yc: np.ndarray, cols: np.ndarray, dofs: np.ndar
     return int(np.argmax(scores))
 
 
+def character_cycle(design: DesignData, pair, char_motion, n_samples: int) -> tuple[np.ndarray, float]:
+    """Phase samples (n_samples, n_dofs) of a cyclic animation's seamless cycle, and its period
+    in frames (see :func:`creature_puppet.features.cycles.seamless_cycle`)."""
+    table = design.table
+    scale = np.where(table.upper - table.lower > 1e-9, table.upper - table.lower, 0.0)
+    src = design.character.animation(pair.animation).source_duration_s
+    gap = sampled_end_gap(src, char_motion.fps, char_motion.n_frames)
+    samples = character_cycle_samples(char_motion.dofs, n_samples, scale=scale, sampled_end_gap=gap)
+    return samples, character_period_frames(char_motion.dofs, scale=scale, sampled_end_gap=gap)
+
+
 @dataclass(frozen=True)
 class MappingDesign:
     """The pose-mapping design inputs plus the facts a report needs."""
@@ -129,8 +145,7 @@ def build_mapping_inputs(design: DesignData, params: Parameters | None = None) -
         cyc = performer_cycle(pm)
         Xf = performer_features(pm, fspec, fps)
         Xc = cyc.fold(Xf, K)
-        Yc = character_cycle_samples(char_motion.dofs, K)
-        cperiods[pair.name] = character_period_frames(char_motion.dofs)
+        Yc, cperiods[pair.name] = character_cycle(design, pair, char_motion, K)
         moving = np.flatnonzero(table.active & (np.ptp(Yc, axis=0) > 0.02 * np.maximum(y_max - y_min, 1e-12)))
         tagged_cols = np.unique(np.concatenate([candidates[i] for i in moving])) if moving.size else np.array([], int)
         cols = np.intersect1d(tagged_cols, base_cols)

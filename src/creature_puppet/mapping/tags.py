@@ -27,8 +27,9 @@ from ..core import quat
 from ..core.conventions import PERFORMER_INDEX, PERFORMER_JOINTS
 from ..core.motion import heading_from_positions
 from ..core.skeleton import Skeleton, joint_chains
-from ..features.cycles import character_cycle_samples, performer_cycle
+from ..features.cycles import performer_cycle
 from ..io.assets import DesignData
+from .design import character_cycle
 
 
 def joint_groups(skeleton: Skeleton) -> list[list[int]]:
@@ -112,13 +113,13 @@ def suggest_tags(design: DesignData, *, n_markers: int = 2, motion_weight: float
     # motion scores, per group and marker, averaged over the cyclic clips
     motion = np.zeros((len(groups), len(PERFORMER_JOINTS)))
     n_clips = 0
-    for _, char_motion, perf in design.cyclic:
+    for pair, char_motion, perf in design.cyclic:
         cyc = performer_cycle(perf)
         p = perf.positions
         rel = p - p[:, PERFORMER_INDEX["torso"]][:, None]
         rel = quat.rotate(quat.from_yaw(-heading_from_positions(p))[:, None, :], rel)
         Xc = cyc.fold(rel, K)  # (K, 15, 3)
-        Yc = character_cycle_samples(char_motion.dofs, K)  # (K, D)
+        Yc, _ = character_cycle(design, pair, char_motion, K)  # (K, D)
         moving = table.active & (np.ptp(Yc, axis=0) > 0.02 * span)
         Xs = (Xc - Xc.mean(0)) / np.maximum(Xc.std(0), 1e-9)
         Ys = (Yc - Yc.mean(0)) / np.maximum(Yc.std(0), 1e-9)
