@@ -24,11 +24,14 @@ def run(capsys, *argv):
     return code, out.out, out.err
 
 
-def test_help_for_every_command():
+def test_help_for_every_command(capsys):
+    r = subprocess.run([sys.executable, "-m", "creature_puppet.cli", "--help"], capture_output=True, text=True)
+    assert r.returncode == 0 and "usage: creature-puppet" in r.stdout
     for cmd in ["info", "convert", "demo", "features", "suggest-tags", "train", "explain-mapping", "run", "graph",
-                "classify"]:
-        r = subprocess.run([sys.executable, "-m", "creature_puppet.cli", cmd, "--help"], capture_output=True, text=True)
-        assert r.returncode == 0 and "usage: creature-puppet " + cmd in r.stdout
+                "classify", "bench"]:
+        with pytest.raises(SystemExit) as e:
+            main([cmd, "--help"])
+        assert e.value.code == 0 and "usage: creature-puppet " + cmd in capsys.readouterr().out
 
 
 @pytest.mark.parametrize("name", ["Fox.glb", "quaternius_Wolf.glb", "quaternius_Horse.glb", "quaternius_Spider.glb",
