@@ -221,8 +221,8 @@ class Puppeteer:
             self._y_map[:] = self._svr_predict(x)
         np.clip(self._y_map, self._lower, self._upper, out=self._y_map)
         # classification of each completed unit
-        if self.classifier is not None and (self.tick + 1) % self.L == 0 and self.tick + 1 >= self.L:
-            self._classify(ring[-self.L:] if ring.shape[0] >= self.L else ring)
+        if self.classifier is not None and (self.tick + 1) % self.L == 0:
+            self._classify(ring[-self.L:])
         # graph walk and compositing
         target = self._target
         target[:] = 0.0
@@ -252,7 +252,8 @@ class Puppeteer:
         return self.model.mapping.predict(full[None])[0]
 
     def _classify(self, window: np.ndarray) -> None:
-        feats = window_features(window / self._scale, self.fps, height_m=self.performer_height_m)
+        feats = window_features(window / self._scale, self.fps, height_m=self.performer_height_m,
+                                spec=self.classifier.features_)
         label, proba = self.classifier.predict_unit(feats)
         self._label = label
         self._proba = proba
