@@ -96,6 +96,11 @@ def test_demo_trains_runs_and_writes_glb_report_and_preview(capsys, tmp_path):
     back = read_gltf(tmp_path / "demo_puppet.glb", fps=30.0)
     # the puppeted animation has one frame per internal tick of the performance
     assert back.animation("puppet").n_frames == performer.n_frames
+    # what we write is valid glTF for the Khronos validator
+    tools = Path(__file__).resolve().parents[2] / "tools"
+    r = subprocess.run(["node", str(tools / "validate_gltf.mjs"), str(tmp_path / "demo_puppet.glb")],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0 and json.loads(r.stdout)["issues"]["numErrors"] == 0, r.stderr
     report = json.loads((tmp_path / "demo_report.json").read_text())
     assert report["n_frames"] == performer.n_frames == len(report["frames"])
     assert set(report["summary"]["class_frames"]) <= {"walk", "gallop", "non_cyclic"}
