@@ -53,7 +53,9 @@ def _info_bvh(path: Path, args: argparse.Namespace) -> dict:
         "metres_per_unit": report["scale"],
         "up_axis": report["up"],
         "joint_map": report["joint_map"],
+        "performer_joints": report["joints"],
         "standing_height_m": round(motion.standing_height(), 3),
+        "upright_height_m": round(motion.upright_height(), 3),
     }
 
 
