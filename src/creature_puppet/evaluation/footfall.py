@@ -1,0 +1,249 @@
+"""Footfall analysis for the evaluation: which joints are the feet, when each foot is planted, and
+Hildebrand's measures (duty factor, phase offset of each foot's touchdown after a reference
+foot's, cycle length) over one cycle or over a stream of frames.
+
+Why not :func:`creature_puppet.features.gait.foot_contacts`: it calls a foot planted when it is
+within 8 % of its height range of its lowest point *and* slower than half its peak speed relative
+to one common drift. The real characters break both assumptions: the Fox's wrist and toe joints
+rise by up to a third of their range while the paw is down (Fox Walk came out with duty factors
+0.18-0.32), and the Quaternius walks move their planted feet backward at a speed that varies over
+the stance (0 -> 5 -> 0 units/s), so no single drift fits. Here, per foot and per clip:
+
+1. Heights are normalised by the foot's own range: ``hn = (h - p2) / max(p98 - p2, 3 % of the
+   body size)`` (p = percentile over the frames analysed).
+2. ``v`` is the foot's forward velocity (+Z, central differences; across the wrap for a cycle) in
+   the character's own frame (root travel and facing removed): a planted foot moves backward
+   with the ground, a swinging one forward.
+3. Two per-foot speed scales: the swing peak ``max(p95(v), 0.5 size/s)`` and the stance speed
+   ``max(median(-v) over low backward frames, 0.05 size/s)``.
+4. A foot is planted when **either** it is on its ground plateau (``hn <= 0.03``) and not
+   swinging forward (``v <= 0.25`` swing peak), **or** it is near the ground (``hn <= 0.35``) and
+   moving backward with at least half the stance speed. The first rule finds the exact plateaus of
+   the procedural and Quaternius feet, the second the Fox's rolling paws.
+5. Runs shorter than ``min_frames`` are flipped (cyclically for a cycle): a one-frame blip is noise.
+
+On the demo creature (declared duty factors 0.70 / 0.35, declared phase offsets) this gives duty
+0.72 / 0.39 and phase errors <= 0.011 (``tests/evaluation``). Positions are world joint positions
+(n_frames, n_joints, 3) in the character's own units, Y up, the character facing +Z.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..core.character import Character
+from ..features.gait import contact_joints, phase_error
+
+__all__ = [
+    "Footfall",
+    "body_size",
+    "footfall_pattern",
+    "pattern_errors",
+    "select_feet",
+    "stance_flags",
+]
+
+
+def body_size(character: Character) -> float:
+    """The character's height: vertical extent of its rest-pose joints (its own units)."""
+    p = character.skeleton.rest_global_positions()
+    return max(float(np.ptp(p[:, 1])), 1e-9)
+
+
+def _skinned(character: Character) -> np.ndarray:
+    out = np.zeros(character.skeleton.n_joints, dtype=bool)
+    for m in character.meshes:
+        out[np.unique(m.joints[m.weights > 0])] = True
+    return out
+
+
+def select_feet(character: Character, positions: np.ndarray, *, rest_height_fraction: float = 0.15) -> np.ndarray:
+    """The feet: :func:`features.gait.contact_joints` of a designed locomotion cycle, keeping the
+    joints that carry skin (when the character has a mesh: IK pole targets and helper bones are
+    dropped) and stand within ``rest_height_fraction`` of the body height above the ground in the
+    rest pose (RobotExpressive's swinging finger tips reach near the ground in its walk).
+
+    Parameters
+    ----------
+    positions : ndarray of shape (n_frames, n_joints, 3) — the cycle's world joint positions.
+
+    Returns
+    -------
+    ndarray of shape (n_feet,), int64 — joint indices, in ``contact_joints`` order (the first is
+    the reference foot of the phase offsets).
+    """
+    feet = contact_joints(character.skeleton, positions)
+    keep = np.ones(feet.size, dtype=bool)
+    if character.meshes:
+        keep &= _skinned(character)[feet]
+    rest = character.skeleton.rest_global_positions()[:, 1]
+    keep &= rest[feet] - rest.min() <= rest_height_fraction * body_size(character)
+    return feet[keep] if keep.any() else feet
+
+
+def _velocity(x: np.ndarray, fps: float, cyclic: bool) -> np.ndarray:
+    if x.shape[0] < 2:
+        return np.zeros_like(x)
+    if cyclic:
+        return (np.roll(x, -1, axis=0) - np.roll(x, 1, axis=0)) * (0.5 * fps)
+    return np.gradient(x, axis=0) * fps
+
+
+def _debounce(col: np.ndarray, min_frames: int, cyclic: bool) -> np.ndarray:
+    """Flip runs shorter than ``min_frames`` (a stream's first and last runs are kept)."""
+    col = np.asarray(col, dtype=bool).copy()
+    n = col.size
+    if n == 0 or col.all() or not col.any() or min_frames <= 1:
+        return col
+    for _ in range(n):
+        shift = int(np.flatnonzero(col != np.roll(col, 1))[0]) if cyclic else 0
+        c = np.roll(col, -shift)
+        edges = np.flatnonzero(c[1:] != c[:-1]) + 1
+        starts = np.concatenate([[0], edges])
+        stops = np.concatenate([edges, [n]])
+        short = [(a, b) for a, b in zip(starts, stops, strict=True)
+                 if b - a < min_frames and (cyclic or (a > 0 and b < n))]
+        if not short:
+            break
+        a, b = min(short, key=lambda r: r[1] - r[0])  # the shortest first, then look again
+        c[a:b] = ~c[a]
+        col = np.roll(c, shift)
+        if col.all() or not col.any():
+            break
+    return col
+
+
+def stance_flags(
+    positions: np.ndarray,
+    fps: float,
+    *,
+    size: float,
+    cyclic: bool = False,
+    plateau: float = 0.03,
+    near: float = 0.35,
+    backward: float = 0.5,
+    forward: float = 0.25,
+    min_frames: int = 2,
+) -> np.ndarray:
+    """Planted (True) or swinging, per frame and foot (see the module docstring).
+
+    Parameters
+    ----------
+    positions : ndarray of shape (n_frames, n_feet, 3) — the feet in the character's own frame
+        (forward kinematics of its DOFs, without the world travel and facing).
+    fps : frames per second.
+    size : the character's size (:func:`body_size`), for the floors of the scales.
+    cyclic : the frames are one cycle (velocities and short runs wrap around).
+    plateau, near : height thresholds, fractions of the foot's own height range.
+    backward : a near-ground foot is planted when it moves backward at this fraction of its stance speed.
+    forward : a plateau foot is planted unless it moves forward faster than this fraction of its swing peak.
+    min_frames : shortest stance or swing run kept.
+
+    Returns
+    -------
+    ndarray of shape (n_frames, n_feet), bool
+    """
+    p = np.asarray(positions, dtype=float)
+    if p.ndim != 3 or p.shape[2] != 3:
+        raise ValueError(f"positions: expected shape (n_frames, n_feet, 3), got {p.shape}")
+    n, n_feet, _ = p.shape
+    if n == 0 or n_feet == 0:
+        return np.zeros((n, n_feet), dtype=bool)
+    h = p[..., 1]
+    lo = np.percentile(h, 2, axis=0)
+    span = np.maximum(np.percentile(h, 98, axis=0) - lo, 0.03 * size)
+    hn = (h - lo) / span
+    v = _velocity(p[..., 2], fps, cyclic)
+    peak = np.maximum(np.percentile(v, 95, axis=0), 0.5 * size)
+    low = hn <= near
+    back = low & (v < 0)
+    stance_speed = np.array([np.median(-v[back[:, f], f]) if back[:, f].any() else 0.0 for f in range(n_feet)])
+    stance_speed = np.maximum(stance_speed, 0.05 * size)
+    planted = ((hn <= plateau) & (v <= forward * peak)) | (low & (v <= -backward * stance_speed))
+    return np.stack([_debounce(planted[:, f], min_frames, cyclic) for f in range(n_feet)], axis=1)
+
+
+@dataclass(frozen=True)
+class Footfall:
+    """Hildebrand's measures of a gait.
+
+    Attributes
+    ----------
+    duty_factor : ndarray of shape (n_feet,) — fraction of the frames each foot is planted.
+    phase_offset : ndarray of shape (n_feet,) — each foot's touchdown after the reference foot's,
+        fraction of a cycle in [0, 1) (circular mean over the touchdowns; NaN without touchdowns).
+    period_frames : float — cycle length: the cycle's frames, or for a stream the median interval
+        between successive touchdowns of a foot (NaN with fewer than two).
+    n_touchdowns : ndarray of shape (n_feet,), int — touchdowns seen.
+    """
+
+    duty_factor: np.ndarray
+    phase_offset: np.ndarray
+    period_frames: float
+    n_touchdowns: np.ndarray
+
+
+def _circular_mean(fractions: np.ndarray) -> float:
+    if fractions.size == 0:
+        return float("nan")
+    z = np.exp(2j * np.pi * np.asarray(fractions, dtype=float)).mean()
+    return float((np.angle(z) / (2 * np.pi)) % 1.0)
+
+
+def footfall_pattern(stance: np.ndarray, *, reference: int = 0, cyclic: bool = False) -> Footfall:
+    """Duty factors, phase offsets and cycle length from stance flags (n_frames, n_feet).
+
+    A touchdown is a swing -> stance change. For a cycle (``cyclic``) the changes wrap around and
+    a foot's phase is the circular mean of its touchdowns' distances after the reference foot's.
+    For a stream, each touchdown of a foot between two touchdowns ``r_k <= t < r_k+1`` of the
+    reference foot has phase ``(t - r_k) / (r_k+1 - r_k)``: the cycle may change length on the way.
+    """
+    c = np.asarray(stance, dtype=bool)
+    if c.ndim != 2:
+        raise ValueError(f"stance: expected shape (n_frames, n_feet), got {c.shape}")
+    n, n_feet = c.shape
+    if not 0 <= reference < max(n_feet, 1):
+        raise ValueError(f"reference: foot {reference} not in [0, {n_feet})")
+    if cyclic:
+        downs = [np.flatnonzero(c[:, f] & ~np.roll(c[:, f], 1)) for f in range(n_feet)]
+    else:
+        downs = [np.flatnonzero(c[1:, f] & ~c[:-1, f]) + 1 for f in range(n_feet)]
+    counts = np.array([d.size for d in downs], dtype=np.int64)
+    phases = np.full(n_feet, np.nan)
+    r = downs[reference] if n_feet else np.zeros(0, np.int64)
+    if cyclic:
+        period = float(n)
+        for f in range(n_feet):
+            if downs[f].size and r.size:
+                phases[f] = _circular_mean(((downs[f][:, None] - r[None, :]) % n / n).ravel())
+    else:
+        gaps = np.concatenate([np.diff(d) for d in downs] + [np.zeros(0)])
+        period = float(np.median(gaps)) if gaps.size else float("nan")
+        for f in range(n_feet):
+            k = np.searchsorted(r, downs[f], side="right") - 1
+            ok = (k >= 0) & (k + 1 < r.size)
+            if ok.any():
+                k = k[ok]
+                phases[f] = _circular_mean((downs[f][ok] - r[k]) / (r[k + 1] - r[k]))
+    if n_feet and not np.isnan(phases[reference]):
+        phases[reference] = 0.0
+    return Footfall(duty_factor=c.mean(axis=0) if n else np.zeros(n_feet), phase_offset=phases,
+                    period_frames=period, n_touchdowns=counts)
+
+
+def pattern_errors(measured: Footfall, designed: Footfall, *, reference: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """Per-foot absolute duty-factor error and circular phase-offset error (fractions of a cycle,
+    in [0, 0.5]; a foot without touchdowns in ``measured`` counts 0.5, the reference foot 0).
+
+    Returns
+    -------
+    duty_error, phase_error : ndarrays of shape (n_feet,)
+    """
+    duty = np.abs(measured.duty_factor - designed.duty_factor)
+    ph = phase_error(measured.phase_offset, designed.phase_offset)
+    ph = np.where(np.isnan(ph), 0.5, ph)
+    if ph.size:
+        ph[reference] = 0.0
+    return duty, ph

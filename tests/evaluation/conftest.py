@@ -1,0 +1,17 @@
+"""Shared, trained-once fixtures of the evaluation tests: the Fox model of examples/fox.toml."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from creature_puppet.train import train
+
+REPO = Path(__file__).resolve().parents[2]
+EXAMPLES = REPO / "examples"
+
+
+@pytest.fixture(scope="session")
+def fox_model(data_root):
+    return train(EXAMPLES / "fox.toml", data_root=data_root)

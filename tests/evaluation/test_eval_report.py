@@ -1,0 +1,59 @@
+"""A small evaluation run (the Fox spec, a walk and a wave) produces the report files, and its
+numbers separate the methods the way Table 7.1 says."""
+
+import json
+
+import pytest
+
+from creature_puppet.evaluation import ROWS, format_table71, run_evaluation
+
+CLIPS = ["human/cmu/cmu_06_01_walk.bvh", "human/bandai/dataset-2_wave-both-hands_active_001.bvh"]
+
+
+@pytest.fixture(scope="module")
+def small_run(fox_model, data_root, tmp_path_factory):
+    # the trained Fox model of examples/fox.toml (a spec file would be trained the same way)
+    out = tmp_path_factory.mktemp("eval")
+    return run_evaluation([fox_model], CLIPS, data_root=data_root, out_dir=out), out
+
+
+def test_report_files(small_run):
+    result, out = small_run
+    md = (out / "report.md").read_text()
+    doc = json.loads((out / "report.json").read_text())
+    assert doc["format"] == "creature-puppet/evaluation" and set(doc["specs"]) == {"fox"}
+    assert [c["name"] for c in doc["clips"]] == ["cmu_06_01_walk", "dataset-2_wave-both-hands_active_001"]
+    for name in ("fox_leg_dof.png", "fox_footfall.png", "fox_classes.png"):
+        png = (out / "plots" / name).read_bytes()
+        assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) < 200_000
+        assert f"plots/{name}" in md
+    table = format_table71(result)
+    assert table in md
+    assert len(table.splitlines()) >= 2 + len(ROWS)
+
+
+def test_the_numbers_separate_the_methods(small_run):
+    result, _ = small_run
+    m = result["specs"]["fox"]["methods"]
+    for method in ("designed_only", "hybrid"):
+        assert m[method]["recognition"]["unit_accuracy"] >= 0.9
+        assert m[method]["gait"]["phase_error"] <= 0.05 and m[method]["gait"]["duty_error"] <= 0.1
+        assert m[method]["gait"]["cycle_ratio_vs_truth"] == 1.0
+    assert m["pose_only"]["recognition"] is None
+    assert m["pose_only"]["gait"]["phase_error_vs_truth"] > 0.1  # the performer's gait, not the fox's
+    assert m["hybrid"]["various"]["new_pose_share"] > 0.5 and m["designed_only"]["various"]["new_pose_share"] < 0.05
+    assert m["hybrid"]["continuity"]["pops"] == 0
+    t = result["table71"]
+    assert t["natural_style"]["hybrid"]["value"] == "Y" and t["various_motion"]["designed_only"]["value"] == "N"
+    assert t["human_to_human"]["hybrid"]["value"] == "n/a"  # no humanoid in this run
+
+
+def test_a_saved_model_is_evaluated_against_the_spec_it_holds(fox_model, data_root, tmp_path):
+    from creature_puppet.model import save_model
+
+    path = tmp_path / "fox.puppet"
+    save_model(path, fox_model)
+    r = run_evaluation([path], CLIPS[1:], data_root=data_root, without_limiter=False)
+    s = r["specs"]["fox"]
+    assert s["spec"] == str(path) and s["methods"]["hybrid"]["continuity"]["pops_without_limiter"] is None
+    assert s["methods"]["hybrid"]["recognition"]["unit_accuracy"] >= 0.9
