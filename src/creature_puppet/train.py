@@ -6,6 +6,8 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
+import numpy as np
+
 from .config import load_spec
 from .core.character import Character
 from .io.assets import load_design_data
@@ -60,7 +62,7 @@ def train(
     n_syn = int(sum(1 for s in graph_report.get("synthetic", [])))
     say(f"  {graph.range_starts.size} vertices ({n_syn} synthetic) ({times['graph_s']:.2f} s)")
 
-    speeds = gait_speeds(design)
+    speeds, feet, support = gait_facts(design)
     keep = list(dict.fromkeys(c.animation for c in spec.cyclic))
     char = design.character
     anims = {char.animation(n).name: char.animation(n) for n in keep}
@@ -81,6 +83,8 @@ def train(
             "character_periods_frames": md.character_periods_frames,
             "character_file": spec.character,
             "gait_speeds": speeds,
+            "feet": feet,
+            "support_joints": support,
             "classifier": _jsonable(clf_report),
             "graph": _jsonable(graph_report),
         },
@@ -89,20 +93,26 @@ def train(
     )
 
 
-def gait_speeds(design) -> dict[str, float]:
-    """Body speed (character units per second) each cyclic animation implies: its root's own
-    travel plus the backward speed of its planted feet (see features.gait.body_speed)."""
-    from .features.gait import body_speed, contact_joints
+def gait_facts(design) -> tuple[dict[str, float], dict[str, list[str]], list[str]]:
+    """Per cyclic animation: the body speed it implies (character units per second: its root's
+    own travel plus the mean backward speed of its planted feet, see features.gait.body_speed)
+    and its feet; and the support joints every foot hangs from (their common ancestors)."""
+    from .features.gait import body_speed, select_feet, support_joints
 
-    out: dict[str, float] = {}
+    speeds: dict[str, float] = {}
+    feet_of: dict[str, list[str]] = {}
+    all_feet: set[int] = set()
     sk = design.character.skeleton
     for pair, motion, _ in design.cyclic:
-        if pair.name in out:
+        if pair.name in speeds:
             continue
         p = motion.global_positions(sk)
-        feet = contact_joints(sk, p)
-        out[pair.name] = abs(body_speed(p, feet, motion.fps)) if feet.size else 0.0
-    return out
+        feet = select_feet(design.character, p)
+        speeds[pair.name] = abs(body_speed(p, feet, motion.fps)) if feet.size else 0.0
+        feet_of[pair.name] = [sk.names[f] for f in feet]
+        all_feet.update(int(f) for f in feet)
+    support = [sk.names[j] for j in support_joints(sk, np.array(sorted(all_feet)))]
+    return speeds, feet_of, support
 
 
 def _jsonable(x):

@@ -33,8 +33,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..core.character import Character
-from ..features.gait import contact_joints, phase_error
+from ..features.gait import body_size, phase_error, select_feet, stance_flags
 
 __all__ = [
     "Footfall",
@@ -44,125 +43,6 @@ __all__ = [
     "select_feet",
     "stance_flags",
 ]
-
-
-def body_size(character: Character) -> float:
-    """The character's height: vertical extent of its rest-pose joints (its own units)."""
-    p = character.skeleton.rest_global_positions()
-    return max(float(np.ptp(p[:, 1])), 1e-9)
-
-
-def _skinned(character: Character) -> np.ndarray:
-    out = np.zeros(character.skeleton.n_joints, dtype=bool)
-    for m in character.meshes:
-        out[np.unique(m.joints[m.weights > 0])] = True
-    return out
-
-
-def select_feet(character: Character, positions: np.ndarray, *, rest_height_fraction: float = 0.15) -> np.ndarray:
-    """The feet: :func:`features.gait.contact_joints` of a designed locomotion cycle, keeping the
-    joints that carry skin (when the character has a mesh: IK pole targets and helper bones are
-    dropped) and stand within ``rest_height_fraction`` of the body height above the ground in the
-    rest pose (RobotExpressive's swinging finger tips reach near the ground in its walk).
-
-    Parameters
-    ----------
-    positions : ndarray of shape (n_frames, n_joints, 3) — the cycle's world joint positions.
-
-    Returns
-    -------
-    ndarray of shape (n_feet,), int64 — joint indices, in ``contact_joints`` order (the first is
-    the reference foot of the phase offsets).
-    """
-    feet = contact_joints(character.skeleton, positions)
-    keep = np.ones(feet.size, dtype=bool)
-    if character.meshes:
-        keep &= _skinned(character)[feet]
-    rest = character.skeleton.rest_global_positions()[:, 1]
-    keep &= rest[feet] - rest.min() <= rest_height_fraction * body_size(character)
-    return feet[keep] if keep.any() else feet
-
-
-def _velocity(x: np.ndarray, fps: float, cyclic: bool) -> np.ndarray:
-    if x.shape[0] < 2:
-        return np.zeros_like(x)
-    if cyclic:
-        return (np.roll(x, -1, axis=0) - np.roll(x, 1, axis=0)) * (0.5 * fps)
-    return np.gradient(x, axis=0) * fps
-
-
-def _debounce(col: np.ndarray, min_frames: int, cyclic: bool) -> np.ndarray:
-    """Flip runs shorter than ``min_frames`` (a stream's first and last runs are kept)."""
-    col = np.asarray(col, dtype=bool).copy()
-    n = col.size
-    if n == 0 or col.all() or not col.any() or min_frames <= 1:
-        return col
-    for _ in range(n):
-        shift = int(np.flatnonzero(col != np.roll(col, 1))[0]) if cyclic else 0
-        c = np.roll(col, -shift)
-        edges = np.flatnonzero(c[1:] != c[:-1]) + 1
-        starts = np.concatenate([[0], edges])
-        stops = np.concatenate([edges, [n]])
-        short = [(a, b) for a, b in zip(starts, stops, strict=True)
-                 if b - a < min_frames and (cyclic or (a > 0 and b < n))]
-        if not short:
-            break
-        a, b = min(short, key=lambda r: r[1] - r[0])  # the shortest first, then look again
-        c[a:b] = ~c[a]
-        col = np.roll(c, shift)
-        if col.all() or not col.any():
-            break
-    return col
-
-
-def stance_flags(
-    positions: np.ndarray,
-    fps: float,
-    *,
-    size: float,
-    cyclic: bool = False,
-    plateau: float = 0.03,
-    near: float = 0.35,
-    backward: float = 0.5,
-    forward: float = 0.25,
-    min_frames: int = 2,
-) -> np.ndarray:
-    """Planted (True) or swinging, per frame and foot (see the module docstring).
-
-    Parameters
-    ----------
-    positions : ndarray of shape (n_frames, n_feet, 3) — the feet in the character's own frame
-        (forward kinematics of its DOFs, without the world travel and facing).
-    fps : frames per second.
-    size : the character's size (:func:`body_size`), for the floors of the scales.
-    cyclic : the frames are one cycle (velocities and short runs wrap around).
-    plateau, near : height thresholds, fractions of the foot's own height range.
-    backward : a near-ground foot is planted when it moves backward at this fraction of its stance speed.
-    forward : a plateau foot is planted unless it moves forward faster than this fraction of its swing peak.
-    min_frames : shortest stance or swing run kept.
-
-    Returns
-    -------
-    ndarray of shape (n_frames, n_feet), bool
-    """
-    p = np.asarray(positions, dtype=float)
-    if p.ndim != 3 or p.shape[2] != 3:
-        raise ValueError(f"positions: expected shape (n_frames, n_feet, 3), got {p.shape}")
-    n, n_feet, _ = p.shape
-    if n == 0 or n_feet == 0:
-        return np.zeros((n, n_feet), dtype=bool)
-    h = p[..., 1]
-    lo = np.percentile(h, 2, axis=0)
-    span = np.maximum(np.percentile(h, 98, axis=0) - lo, 0.03 * size)
-    hn = (h - lo) / span
-    v = _velocity(p[..., 2], fps, cyclic)
-    peak = np.maximum(np.percentile(v, 95, axis=0), 0.5 * size)
-    low = hn <= near
-    back = low & (v < 0)
-    stance_speed = np.array([np.median(-v[back[:, f], f]) if back[:, f].any() else 0.0 for f in range(n_feet)])
-    stance_speed = np.maximum(stance_speed, 0.05 * size)
-    planted = ((hn <= plateau) & (v <= forward * peak)) | (low & (v <= -backward * stance_speed))
-    return np.stack([_debounce(planted[:, f], min_frames, cyclic) for f in range(n_feet)], axis=1)
 
 
 @dataclass(frozen=True)

@@ -9,7 +9,7 @@ optional parameters ``demo:walk?seconds=6&cadence=1.1&seed=2``.
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 from urllib.parse import parse_qsl
 
@@ -142,7 +142,8 @@ def load_design_data(spec: PuppetSpec, data_root: str | Path | None = None) -> D
     if not range_names:
         raise InputError("the character has no animations to take ranges from", spec.source, field="character.file")
     # ranges cover the range animations and the cyclic ones (the graph plays those unclamped);
-    # a DOF is active when it moves in any animation of the character
+    # a DOF is active when it moves in one of them (the designed animations: one that moves only
+    # in, say, a Death animation has no range to map into)
     names = list(dict.fromkeys(range_names + [c.animation for c in spec.cyclic]))
     every = character.dof_table(margin=spec.range_margin)
     table = character.dof_table(names, margin=spec.range_margin)
@@ -151,7 +152,6 @@ def load_design_data(spec: PuppetSpec, data_root: str | Path | None = None) -> D
             character.skeleton, [character.animation(n) for n in names], margin=spec.range_margin,
             translated_joints=sorted({int(j) for j in every.joints[every.is_translation]}),
         )
-    table = replace(table, active=every.active)
     range_dofs = np.concatenate([character.motion(n, table).dofs for n in names])
     cyclic = []
     for k, c in enumerate(spec.cyclic):

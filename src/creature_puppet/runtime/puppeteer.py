@@ -123,8 +123,10 @@ class Puppeteer:
     # ------------------------------------------------------------------ setup
     def _motion_masks(self) -> tuple[np.ndarray, np.ndarray]:
         """(M, n_dofs) bool: the DOFs each cyclic motion drives (variation over its cycle above
-        2 % of the DOF's range); and (n_dofs,) the largest per-frame change of each DOF in the
-        designed cycles at the internal rate, floored at a quarter of the fastest (range units)."""
+        2 % of the DOF's range) plus every active DOF of the support joints all feet hang from
+        (root, pelvis: held still by a cycle, they must not follow the performer or the planted
+        feet would slide); and (n_dofs,) the largest per-frame change of each DOF in the designed
+        cycles at the internal rate, floored at a quarter of the fastest (range units)."""
         from ..core.motion import dofs_from_local
 
         M = len(self.motion_names)
@@ -139,6 +141,10 @@ class Puppeteer:
             masks[m] = self.table.active & (np.ptp(d, axis=0) > 0.02 * span)
             if d.shape[0] > 1:
                 step = np.maximum(step, np.abs(np.diff(d, axis=0)).max(axis=0) / span)
+        names = self.model.character.skeleton.names
+        support = [names.index(n) for n in self.model.design.get("support_joints", []) if n in names]
+        if support:
+            masks[:, self.table.active & np.isin(self.table.joints, support)] = True
         floor = 0.25 * float(step[self.table.active].max(initial=0.0))
         return masks, np.maximum(step, floor) * span
 
