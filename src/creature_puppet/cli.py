@@ -286,6 +286,62 @@ def cmd_classify(args: argparse.Namespace) -> int:
     return 0
 
 
+def _format_evaluation(title: str, ev) -> str:
+    from .classify import NON_CYCLIC
+
+    lines = [title, ev.format(),
+             f"cyclic accuracy {ev.cyclic_accuracy():.3f}  (units of the cyclic clips labelled with their motion)",
+             f"non-cyclic accuracy {ev.recall(NON_CYCLIC):.3f}  (units of the non-cyclic clips labelled {NON_CYCLIC})"]
+    return "\n".join(lines)
+
+
+def cmd_classify_eval(args: argparse.Namespace) -> int:
+    from .classify import evaluate_classifier, heldout_clips, leave_one_subject_out
+    from .config import load_spec
+    from .io.assets import default_data_root, load_design_data
+
+    data_root = Path(args.data_root) if args.data_root else default_data_root()
+    if not (data_root / "MANIFEST.json").is_file():
+        raise InputError("no MANIFEST.json: not the shared data folder (give --data-root)", data_root)
+    groups = [g.strip() for g in args.groups.split(",") if g.strip()] if args.groups else None
+    if args.protocol == "spec" and groups is not None:
+        raise InputError("--groups applies to the loso protocol", field="--groups")
+    if args.window_stride < 1:
+        raise InputError(f"must be a positive integer, got {args.window_stride}", field="--window-stride")
+    spec = load_spec(args.spec)
+    design = load_design_data(spec, data_root)
+    results: dict = {}
+    text = []
+    if args.protocol in ("spec", "both"):
+        labelled, _ = heldout_clips(data_root, spec)
+        ev = evaluate_classifier(design, labelled, data_root=data_root)
+        results["spec"] = {**ev.to_dict(), "fit_time_s": ev.report["fit_time_s"]}
+        text.append(_format_evaluation(
+            f"protocol spec: trained on the spec's clips only ({ev.report['n_samples']} windows, "
+            f"fit {ev.report['fit_time_s']:.1f} s), tested on the {len(ev.clips)} other labelled clips", ev))
+    if args.protocol in ("loso", "both"):
+        progress = None if args.json else (lambda m: print("  " + m, file=sys.stderr))
+        try:
+            ev = leave_one_subject_out(design, data_root=data_root, groups=groups, window_stride=args.window_stride,
+                                       progress=progress)
+        except ValueError as e:
+            raise InputError(str(e), field="--groups") from None
+        results["loso"] = {**ev.to_dict(), "report": ev.report}
+        folds = ev.report["folds"]
+        fold_lines = [f"  {f['group']:<18} {f['n_test_clips']:4d} clips {f['n_test_units']:5d} units  trained on "
+                      f"{f['n_train_samples']:5d} windows  C {f['C']:<5g} gamma_factor {f['gamma_factor']:<5g} "
+                      f"fit {f['fit_time_s']:5.1f} s  cyclic {f['cyclic_accuracy']:.3f}  "
+                      f"non-cyclic {f['non_cyclic_accuracy']:.3f}" for f in folds]
+        text.append(_format_evaluation(
+            f"protocol loso: leave one subject group out ({len(folds)} folds, {len(ev.clips)} clips, "
+            f"{ev.report['total_time_s']:.0f} s)", ev) + "\nper fold:\n" + "\n".join(fold_lines))
+    if args.json:
+        print(json.dumps(results, indent=1))
+    else:
+        print("\n\n".join(text))
+    return 0
+
+
 # ---------------------------------------------------------------- features
 def cmd_features(args: argparse.Namespace) -> int:
     import numpy as np
@@ -375,6 +431,25 @@ def cmd_explain_mapping(args: argparse.Namespace) -> int:
                   f"{d.e_total[k]:7.3f} {d.e_mm[k]:7.4f} {d.e_ao[k]:6.3f} {d.e_sd[k]:6.3f} {d.e_st[k]:7.4f}")
         print(f"{'':<28} ({d.n_candidates} candidates scored, {len(d.features)} kept"
               f"{', cyclic DOF' if d.cyclic else ''})")
+    return 0
+
+
+# ---------------------------------------------------------------- eval
+def cmd_eval(args: argparse.Namespace) -> int:
+    from .evaluation import format_table71, run_evaluation, write_report
+
+    result = run_evaluation(args.spec or None, args.clip or None, data_root=args.data_root,
+                            out_dir=None, progress=lambda m: print(m, file=sys.stderr))
+    if args.out:
+        files = write_report(result, args.out)
+        for f in files:
+            print(f"wrote {f}", file=sys.stderr)
+    if args.json:
+        from .evaluation.report import _clean
+
+        print(json.dumps(_clean(result), indent=1, allow_nan=False))
+    else:
+        print(format_table71(result))
     return 0
 
 
@@ -515,6 +590,44 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-v", "--verbose", action="store_true", help="one line per unit with the class probabilities")
     _add_performer_options(p)
     p.set_defaults(func=cmd_classify)
+
+    p = sub.add_parser(
+        "classify-eval",
+        help="measure the motion classifier of a spec on the labelled real clips of the shared data",
+        description="Train the motion classifier of a spec and print, over the non-overlapping units of the "
+        "labelled clips of the shared data (MANIFEST labels: walk, run, dash -> run, gestures -> non_cyclic), "
+        "the confusion matrix (rows truth, columns predicted) with recalls, the cyclic accuracy and the "
+        "non-cyclic accuracy. Protocol spec: trained on the spec's clips only, tested on every other labelled "
+        "clip. Protocol loso: leave one subject group out (CMU subjects, Bandai-Namco datasets); each fold "
+        "trains on the spec's clips and the other groups' clips and tests its own group.",
+    )
+    p.add_argument("spec", help="puppet spec (TOML)")
+    p.add_argument("--protocol", choices=("loso", "spec", "both"), default="both",
+                   help="evaluation protocol (default both)")
+    p.add_argument("--groups", metavar="G1,G2", help="loso: test only these subject groups (e.g. "
+                   "cmu-subject-5,cmu-subject-7; default every group)")
+    p.add_argument("--window-stride", type=int, default=10, metavar="N",
+                   help="loso: training windows of the non-spec clips, one every N frames (default 10)")
+    p.add_argument("--json", action="store_true", help="print JSON (with every clip's unit labels)")
+    add_data_root(p)
+    p.set_defaults(func=cmd_classify_eval)
+
+    p = sub.add_parser(
+        "eval",
+        help="the thesis's Table 7.1 with measured numbers: pose-only, designed-only and hybrid",
+        description="Run three methods (pose-only: every DOF from the pose mapping, as Seol et al. 2013; "
+        "designed-only: the designed cycles through the graph, as Rhodin et al. 2014; hybrid: the full method) "
+        "on the same real performances and characters, measure recognition, gait pattern, continuity, new "
+        "poses, real time and human-to-human agreement, and print Table 7.1 with the numbers behind each Y/N.",
+    )
+    p.add_argument("--spec", action="append", metavar="SPEC",
+                   help="a spec or .puppet model (repeatable; default: the example specs)")
+    p.add_argument("--clip", action="append", metavar="CLIP",
+                   help="a performer clip, relative to the data root (repeatable; default: a fixed cross-subject list)")
+    p.add_argument("--out", metavar="DIR", help="write report.md, report.json and the plots to DIR")
+    p.add_argument("--json", action="store_true", help="print the whole result as JSON")
+    add_data_root(p)
+    p.set_defaults(func=cmd_eval)
 
     from .bench import DEFAULT_INPUT, DEFAULT_SPEC
 

@@ -185,3 +185,21 @@ def test_run_graph_and_classify_on_a_trained_model(capsys, tmp_path, data_root):
     assert code == 0 and (tmp_path / "g.png").stat().st_size > 1000
     code, out, _ = run(capsys, "graph", model, "--json")
     assert code == 0 and json.loads(out)["motions"] == ["walk", "gallop"]
+
+
+def test_eval_command_writes_the_report(capsys, tmp_path, data_root):
+    code, out, err = run(capsys, "eval", "--spec", DEMO_SPEC, "--clip", "demo:walk?seconds=4", "--clip",
+                         "demo:raise_both_arms?seconds=4", "--out", tmp_path, "--data-root", data_root)
+    assert code == 0
+    assert "natural character style" in out and "various motion" in out
+    assert (tmp_path / "report.md").is_file() and (tmp_path / "report.json").is_file()
+    assert any(tmp_path.glob("plots/*.png"))
+
+
+def test_classify_eval_leave_one_subject_out_fold(capsys, data_root):
+    # one fold of the leave-one-subject-out protocol: CMU subject 7's two walks held out
+    code, out, _ = run(capsys, "classify-eval", EXAMPLES / "fox.toml", "--protocol", "loso", "--groups",
+                       "cmu-subject-7", "--window-stride", "40", "--data-root", data_root)
+    assert code == 0 and "cyclic accuracy" in out and "cmu-subject-7" in out
+    acc = float(out.split("cyclic accuracy ")[1].split()[0])
+    assert acc >= 0.8  # measured 0.875: the two misses are the T-pose first units of 07_06 and 07_12

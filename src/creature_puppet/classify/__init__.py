@@ -11,6 +11,8 @@ from .evaluation import (
     evaluate_classifier,
     heldout_clips,
     leave_one_clip_out,
+    leave_one_subject_out,
+    subject_group,
 )
 from .training import (
     NOISE_KINDS,
@@ -47,11 +49,13 @@ __all__ = [
     "gait_activity",
     "heldout_clips",
     "leave_one_clip_out",
+    "leave_one_subject_out",
     "mirror_positions",
     "noisy_windows",
     "ovr_from_ovo",
     "scaled_amplitude",
     "spec_features",
+    "subject_group",
     "transplant_arms",
     "unit_features",
     "unit_starts",

@@ -12,10 +12,12 @@ one-vs-rest scores divided by one temperature, fitted to the out-of-fold scores 
 ``(C, gamma)`` (the cross-validation already computes them, so calibration costs no extra SVM
 fit); the softmax is monotone, so the most probable class is always the predicted one.
 ``"logistic"`` fits a multinomial logistic model to the one-vs-one decision values instead:
-better calibrated (held-out log loss 0.29 against 0.47 measured on the Fox spec) because it sees
-the continuous pair values rather than vote counts, but its most probable class differs from the
-SVM's vote in about 2 % of held-out units. ``"sigmoid"`` is per-class Platt scaling of the
-one-vs-rest scores, what ``CalibratedClassifierCV(SVC(), ensemble=False)`` does.
+better calibrated because it sees the continuous pair values rather than vote counts (on the Fox
+spec's held-out units: log loss 0.30 against 0.46, Brier score 0.143 against 0.149), but its
+most probable class differs from the SVM's vote in about 2 % of them, which breaks the
+scikit-learn contract that ``predict`` is the most probable class. ``"sigmoid"`` is per-class
+Platt scaling of the one-vs-rest scores, what ``CalibratedClassifierCV(SVC(), ensemble=False)``
+does (log loss 0.54). ``SVC(probability=True)`` (deprecated in scikit-learn 1.9) is not used.
 
 The fitted classifier is saved as JSON metadata and named arrays (:meth:`to_arrays`,
 :meth:`from_arrays`), never a pickle.
@@ -70,6 +72,16 @@ def ovr_from_ovo(dec: np.ndarray, n_classes: int) -> np.ndarray:
     votes = win_i @ np.maximum(S, 0) + (1.0 - win_i) @ np.maximum(-S, 0)
     conf = dec @ S
     return votes + conf / (3.0 * (np.abs(conf) + 1.0))
+
+
+def _squared_distances(A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """Squared Euclidean distances between the rows of A (n, d) and B (m, d) -> (n, m), built in
+    place (one n x m buffer: the training kernels of a leave-one-subject-out fold are large)."""
+    D = A @ B.T
+    D *= -2.0
+    D += np.einsum("ij,ij->i", A, A)[:, None]
+    D += np.einsum("ij,ij->i", B, B)[None, :]
+    return np.maximum(D, 0.0, out=D)
 
 
 def _softmax(z: np.ndarray) -> np.ndarray:
@@ -252,23 +264,29 @@ class MotionClassifier(ClassifierMixin, BaseEstimator):
             off, sc = self._scaler(X[tr])
             Utr = (X[tr] - off) / sc
             Ute = (X[te] - off) / sc
-            sq_tr = np.einsum("ij,ij->i", Utr, Utr)
-            sq_te = np.einsum("ij,ij->i", Ute, Ute)
-            D_tr = np.maximum(sq_tr[:, None] + sq_tr[None, :] - 2.0 * Utr @ Utr.T, 0.0)
-            D_te = np.maximum(sq_te[:, None] + sq_tr[None, :] - 2.0 * Ute @ Utr.T, 0.0)
+            D_tr = _squared_distances(Utr, Utr)
+            D_te = _squared_distances(Ute, Utr)
             present = np.unique(y_idx[tr])
-            for g, (C, gf) in enumerate(grid):
+            K_tr, K_te = np.empty_like(D_tr), np.empty_like(D_te)
+            kernel_gamma = None
+            for g in sorted(range(len(grid)), key=lambda k: grid[k][1]):  # one kernel per gamma, for every C
+                C, gf = grid[g]
                 gamma = gf / n_features
+                if gamma != kernel_gamma:
+                    for D, K in ((D_tr, K_tr), (D_te, K_te)):
+                        np.multiply(D, -gamma, out=K)
+                        np.exp(K, out=K)
+                    kernel_gamma = gamma
                 svc = SVC(kernel="precomputed", C=C, class_weight=self.class_weight, decision_function_shape="ovo")
-                svc.fit(np.exp(-gamma * D_tr), y_idx[tr])
-                dec = svc.decision_function(np.exp(-gamma * D_te)).reshape(len(te), -1)
+                svc.fit(K_tr, y_idx[tr])
+                dec = svc.decision_function(K_te).reshape(len(te), -1)
                 if classes.size == 2:
                     dec = -dec  # sklearn's binary sign: positive favours class 1; ours: class 0
                 if present.size == classes.size:
                     oof[g, te] = dec
                     pred = np.argmax(ovr_from_ovo(oof[g, te], classes.size), axis=1)
                 else:  # a fold lacking a class: score its predictions, no calibration data
-                    pred = svc.predict(np.exp(-gamma * D_te))
+                    pred = svc.predict(K_te)
                 recall = [np.mean(pred[y_idx[te] == c] == c) for c in np.unique(y_idx[te])]
                 scores[g, f] = float(np.mean(recall))
         if folds:

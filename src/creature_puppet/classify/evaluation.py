@@ -6,6 +6,15 @@ held-out clips of known meaning, a confusion matrix; ``leave_one_clip_out`` retr
 of the spec's own clips in turn. ``heldout_clips`` picks the honest evaluation clips of the shared
 data from its MANIFEST: every labelled clip the spec does not name, with MANIFEST labels mapped to
 the spec's classes.
+
+Two protocols measure the classifier on the shared data:
+
+* **spec** (:func:`evaluate_classifier` on :func:`heldout_clips`): trained on the spec's few clips
+  only, tested on every other labelled clip: what the designer's recordings alone generalise to.
+* **leave one subject out** (:func:`leave_one_subject_out`): every labelled real clip (the
+  held-out ones and the spec's own) belongs to a subject group (:func:`subject_group`): CMU by
+  subject, Bandai-Namco by dataset. Each group in turn is tested on a classifier trained on the
+  spec's training set and every labelled clip of the other groups, with the design's settings.
 """
 
 from __future__ import annotations
@@ -24,7 +33,14 @@ from ..core.motion import PerformerMotion
 from ..features.pose import reference_scale
 from ..io.assets import DesignData, default_data_root, load_design_data, resolve
 from .classifier import NON_CYCLIC, MotionClassifier, ovr_from_ovo
-from .training import _unique_motions, design_classifier, design_training_set, spec_features
+from .training import (
+    TrainingSet,
+    _unique_motions,
+    build_training_set,
+    design_classifier,
+    design_training_set,
+    spec_features,
+)
 from .units import UnitFeatureSpec, unit_features
 
 #: MANIFEST labels of the shared data that are gestures (performed in place): the background class.
@@ -36,6 +52,10 @@ GESTURE_LABELS: tuple[str, ...] = (
 #: listed (walk_back, walk_sideways, walk_turn, dance_short, mixed clips, unlabelled Kinect takes)
 #: are ambiguous for these classes and reported apart.
 DEFAULT_TRUTH: dict[str, str] = {"walk": "walk", "run": "run", "dash": "run", **{g: NON_CYCLIC for g in GESTURE_LABELS}}
+#: How :func:`leave_one_subject_out` chooses ``C`` and ``gamma`` (see there).
+LOSO_TUNING = ("design", "segment", "clip")
+#: Training windows of the non-spec clips in :func:`leave_one_subject_out`: one every this many frames.
+LOSO_WINDOW_STRIDE = 10
 
 
 def airborne_fraction(motion: PerformerMotion, *, clearance_m: float = 0.05) -> float:
@@ -293,3 +313,257 @@ def heldout_clips(
         else:
             other.append((e["file"], "+".join(labs) or "unlabelled"))
     return labelled, other
+
+
+def subject_group(entry: Mapping[str, Any]) -> str:
+    """The subject group of a ``MANIFEST.json`` entry, the unit a leave-one-subject-out
+    evaluation holds out.
+
+    * CMU clips: their subject (``"cmu-subject-2"`` from ``subject = "CMU subject 2"``).
+    * Bandai-Namco clips: their dataset (``"bandai-dataset-1"``, ``"bandai-dataset-2"``). Each
+      dataset was recorded by three professional actors, but the actor of each file is not
+      published, so the dataset is the finest honest grouping; whether the two datasets share
+      actors is not published either, and both were post-processed to one set of body
+      proportions. A Bandai fold therefore holds out a recording session and its 16 (dataset-1)
+      or 5 (dataset-2) acted styles, not with certainty a person.
+    * Other entries: their ``subject`` (``"msrc-12-participant-06"``), else the file itself.
+    """
+    file = str(entry.get("file", ""))
+    name = Path(file).name
+    if "/bandai/" in f"/{file}" and name.startswith("dataset-"):
+        return "bandai-" + name.split("_", 1)[0]
+    subject = entry.get("subject")
+    if subject:
+        return "-".join(str(subject).lower().split())
+    return file
+
+
+def _read_clip(file: str, data_root: str | Path | None, fps: float) -> PerformerMotion:
+    from ..io.performer import read_performer
+
+    m = read_performer(resolve(file, data_root), fps=fps)
+    return PerformerMotion(positions=m.positions, fps=m.fps, name=file)
+
+
+def _spec_clips(design: DesignData, use_range_clips: bool) -> tuple[list[tuple[str, str, PerformerMotion]],
+                                                                     list[tuple[str, PerformerMotion]]]:
+    """The spec's clips as ``design_training_set`` uses them: (file, label, motion) of the cyclic
+    clips and (file, motion) of the background clips (duplicates dropped alike)."""
+    spec = design.spec
+    files = [clip.file for c in spec.cyclic for clip in c.performer]
+    cyclic = [(f, pair.name, perf) for f, (pair, _, perf) in zip(files, design.cyclic, strict=True)]
+    bg_files = [r.file for r in spec.non_cyclic]
+    bg = list(zip(bg_files, design.non_cyclic, strict=True))
+    if use_range_clips:
+        range_files = [r.file for r in spec.performer_range] if spec.performer_range else bg_files
+        bg += list(zip(range_files, design.performer_range, strict=True))
+    kept = {id(m) for m in _unique_motions([m for _, m in bg])}
+    seen: set[int] = set()
+    background = []
+    for f, m in bg:
+        if id(m) in kept and id(m) not in seen:
+            seen.add(id(m))
+            background.append((f, m))
+    return cyclic, background
+
+
+def _concat_training_sets(a: TrainingSet, b: TrainingSet) -> TrainingSet:
+    """``a`` then ``b``; the clip (and donor) indices of ``b`` follow those of ``a``."""
+    n = len(a.clip_names)
+    return TrainingSet(
+        X=np.concatenate([a.X, b.X]),
+        y=np.concatenate([a.y, b.y]),
+        groups=np.concatenate([a.groups, b.groups]),
+        source=np.concatenate([a.source, b.source]),
+        clip=np.concatenate([a.clip, b.clip + n]),
+        start=np.concatenate([a.start, b.start]),
+        donor=np.concatenate([a.donor, np.where(b.donor >= 0, b.donor + n, -1)]),
+        clip_names=a.clip_names + b.clip_names,
+        features=a.features,
+    )
+
+
+def leave_one_subject_out(
+    spec_or_design: str | Path | PuppetSpec | DesignData,
+    *,
+    data_root: str | Path | None = None,
+    groups: Sequence[str] | None = None,
+    classifier: MotionClassifier | None = None,
+    features: UnitFeatureSpec | None = None,
+    use_range_clips: bool = True,
+    spec_in_folds: bool = True,
+    tune: str = "design",
+    window_stride: int = LOSO_WINDOW_STRIDE,
+    copy_others: bool = True,
+    truth: Mapping[str, str] | None = None,
+    progress: Callable[[str], None] | None = None,
+    **training_kwargs: Any,
+) -> Evaluation:
+    """Leave one subject group out over every labelled real clip of the shared data.
+
+    The labelled clips are the held-out ones of :func:`heldout_clips` whose class is one of the
+    spec's, plus the spec's own clips; each belongs to the group :func:`subject_group` gives its
+    MANIFEST entry (a spec clip the MANIFEST lacks forms the group ``"spec"``). For each group
+    ``g`` a classifier is trained with the design's settings (:func:`design_classifier`: the
+    background noise, the augmentation, the standardisation) on the spec's clips and the
+    labelled clips outside ``g``, and every non-overlapping unit (stride L) of each clip of
+    ``g`` is classified, as the runtime sees them. With ``spec_in_folds`` nothing of ``g`` is
+    trained on: a spec clip of ``g`` (the Fox spec's clips are Bandai's) is left out of that
+    fold's training, with every copy made from it, and tested like the others.
+
+    ``C`` and ``gamma`` (``tune``):
+
+    * ``"design"`` (default): chosen once by the design's own cross-validation on the spec's
+      training set (what :func:`design_classifier` picks) and kept in every fold, fixed before
+      any fold is seen. On the Fox spec the folds that did not serve as the final test measured
+      this better than a cross-validation inside each fold (the Bandai dataset-2 fold: cyclic
+      0.952, against 0.923 with ``"segment"`` and 0.912 with ``"clip"``): folds inside a
+      fold's training set hold out parts or clips of the same subjects and cannot tell which
+      kernel generalises to another subject. (The spec's clips that choose them are among the
+      tested ones: two numbers out of nine candidates, chosen without the other clips.)
+    * ``"segment"``: cross-validated in each fold over clip segments, as the design does.
+    * ``"clip"``: cross-validated in each fold over whole clips (``GroupKFold`` by clip).
+
+    Costs are bounded so that a fold fits in seconds: the spec's clips contribute every window
+    (as in the design), the other clips every ``window_stride``-th window and its copies.
+
+    Parameters
+    ----------
+    spec_or_design : a spec file, a PuppetSpec or a loaded DesignData.
+    data_root : the shared data folder (``MANIFEST.json`` and the clips).
+    groups : the groups to test (default: every group with a labelled clip); the clips of the
+        others are always trained on.
+    classifier : an unfitted MotionClassifier (default: the design's).
+    features : the unit-feature layout (default ``UnitFeatureSpec()``).
+    use_range_clips : the spec's performer range-of-motion clips join the background class.
+    spec_in_folds : True: the spec's clips belong to their subject group like every other clip
+        (left out of its fold's training, tested in it). False: they are trained on in every
+        fold and never tested, as the designer's recordings are at design time (the folds of
+        their groups then train on clips of the subjects they test).
+    tune : ``"design"``, ``"segment"`` or ``"clip"`` (see above).
+    window_stride : training windows of the non-spec clips, one every ``window_stride`` frames.
+    copy_others : the non-spec clips get the spec's copies too (augmentation, noisy background
+        copies); False: their windows only.
+    truth : MANIFEST label -> class (default :data:`DEFAULT_TRUTH`).
+    progress : called with a line per fold.
+    training_kwargs : passed to :func:`build_training_set` (``noise_ratio``, ``augment``, ...).
+
+    Returns
+    -------
+    Evaluation — one confusion matrix over all folds (rows truth, columns the spec's classes);
+    each clip dict has its ``group``; ``report["folds"]`` holds per fold the group, training and
+    test sizes, ``C`` and ``gamma_factor``, its accuracies and its fit time (seconds).
+    """
+    import time
+
+    from sklearn.base import clone
+
+    if tune not in LOSO_TUNING:
+        raise ValueError(f"tune: expected one of {LOSO_TUNING}, got {tune!r}")
+    t_start = time.perf_counter()
+    design = _design(spec_or_design, data_root)
+    params = design.spec.parameters
+    spec = spec_features(params, features)
+    root = Path(data_root if data_root is not None else default_data_root())
+    manifest = {e["file"]: e for e in json.loads((root / "MANIFEST.json").read_text(encoding="utf-8"))}
+
+    def group_of(file: str) -> str:
+        return subject_group(manifest[file]) if file in manifest else "spec"
+
+    spec_cyclic, spec_background = _spec_clips(design, use_range_clips)
+    classes = sorted({label for _, label, _ in spec_cyclic} | {NON_CYCLIC})
+    labelled, _ = heldout_clips(root, design.spec, truth=truth)
+    skipped = [(f, t) for f, t in labelled if t not in classes]
+    extra = [(f, t, _read_clip(f, root, spec.fps)) for f, t in labelled if t in classes]
+    tests = list(extra)
+    if spec_in_folds:
+        tests = [(f, label, m) for f, label, m in spec_cyclic] + [(f, NON_CYCLIC, m) for f, m in spec_background] + tests
+    all_groups = sorted({group_of(f) for f, _, _ in tests})
+    groups = all_groups if groups is None else list(groups)
+    unknown = sorted(set(groups) - set(all_groups))
+    if unknown:
+        raise ValueError(f"groups: {unknown} have no labelled clip (known: {all_groups})")
+    t_load = time.perf_counter() - t_start
+
+    # every training window once; a fold selects the windows of the clips outside its group
+    t0 = time.perf_counter()
+    ts_spec = build_training_set([(label, m) for _, label, m in spec_cyclic], [m for _, m in spec_background],
+                                 features=spec, **training_kwargs)
+    extra_cyclic = [(f, t, m) for f, t, m in extra if t != NON_CYCLIC]
+    extra_background = [(f, m) for f, t, m in extra if t == NON_CYCLIC]
+    extra_kwargs = dict(training_kwargs) if copy_others else {**training_kwargs, "augment": False, "noise_ratio": 0.0}
+    ts_extra = build_training_set([(t, m) for _, t, m in extra_cyclic], [m for _, m in extra_background],
+                                  features=spec, window_stride=window_stride, **extra_kwargs)
+    ts = _concat_training_sets(ts_spec, ts_extra)
+    clip_files = ([f for f, _, _ in spec_cyclic] + [f for f, _ in spec_background]
+                  + [f for f, _, _ in extra_cyclic] + [f for f, _ in extra_background])
+    assert len(clip_files) == len(ts.clip_names)
+    n_spec = len(ts_spec.clip_names)
+    # "": a spec clip trained on in every fold (spec_in_folds=False)
+    clip_group = np.array([group_of(f) if spec_in_folds or k >= n_spec else "" for k, f in enumerate(clip_files)])
+    donor_group = np.where(ts.donor >= 0, clip_group[np.maximum(ts.donor, 0)], "")
+    t_build = time.perf_counter() - t0
+
+    base = classifier or MotionClassifier(blocks=spec.block_widths)
+    base = base.set_params(features=spec)
+    tuning: dict[str, Any] = {"tune": tune}
+    if tune == "design":  # the design's cross-validation, on the spec's training set
+        t0 = time.perf_counter()
+        design_clf = clone(base).fit(ts_spec.X, ts_spec.y, groups=ts_spec.groups)
+        cv = design_clf.cv_results_
+        gamma_factor = float(cv["params"][cv["best_index"]]["gamma_factor"])
+        tuning.update(C=design_clf.C_, gamma_factor=gamma_factor, fit_time_s=time.perf_counter() - t0,
+                      cv_balanced_accuracy=cv["mean_balanced_accuracy"][cv["best_index"]] if cv["n_folds"] else None)
+        # labels do not depend on the calibration: fit each fold without cross-validation
+        base = base.set_params(C=design_clf.C_, gamma_factor=gamma_factor, n_folds=1)
+    out: list[dict[str, Any]] = []
+    folds = []
+    for g in groups:
+        t0 = time.perf_counter()
+        keep = (clip_group[ts.clip] != g) & (donor_group != g)
+        if np.unique(ts.y[keep]).size < 2:
+            raise ValueError(f"group {g!r}: the other groups leave fewer than 2 classes to train on")
+        cv_folds = ts.clip[keep] if tune == "clip" else ts.groups[keep]
+        clf = clone(base).fit(ts.X[keep], ts.y[keep], groups=cv_folds)
+        t_fit = time.perf_counter() - t0
+        fold_clips = []
+        for f, label, m in tests:
+            if group_of(f) == g:
+                pred = classify_clip(clf, m)
+                fold_clips.append({"file": f, "truth": label, "group": g, "predicted": tuple(str(p) for p in pred)})
+        out += fold_clips
+        ev = _evaluation(classes, fold_clips)
+        cv = clf.cv_results_
+        folds.append({
+            "group": g,
+            "n_test_clips": len(fold_clips),
+            "n_test_units": int(ev.confusion.sum()),
+            "n_train_samples": int(keep.sum()),
+            "n_train_clips": int(np.unique(ts.clip[keep]).size),
+            "C": clf.C_,
+            "gamma_factor": float(cv["params"][cv["best_index"]]["gamma_factor"]),
+            "cv_balanced_accuracy": cv["mean_balanced_accuracy"][cv["best_index"]] if cv["n_folds"] else None,
+            "cyclic_accuracy": ev.cyclic_accuracy(),
+            "non_cyclic_accuracy": ev.recall(NON_CYCLIC),
+            "fit_time_s": t_fit,
+        })
+        if progress is not None:
+            fd = folds[-1]
+            progress(f"{g}: {fd['n_test_clips']} clips, {fd['n_test_units']} units; trained on {fd['n_train_samples']} "
+                     f"windows of {fd['n_train_clips']} clips (C {fd['C']:g}, gamma_factor {fd['gamma_factor']:g}) "
+                     f"in {t_fit:.1f} s; cyclic {fd['cyclic_accuracy']:.3f}, non-cyclic {fd['non_cyclic_accuracy']:.3f}")
+    report = {
+        "protocol": "leave-one-subject-out",
+        "groups": groups,
+        "spec_in_folds": bool(spec_in_folds),
+        "window_stride": int(window_stride),
+        "copy_others": bool(copy_others),
+        "tuning": tuning,
+        "n_windows": int(ts.X.shape[0]),
+        "skipped": [f"{f} ({t})" for f, t in skipped],
+        "folds": folds,
+        "load_time_s": t_load,
+        "build_time_s": t_build,
+        "total_time_s": time.perf_counter() - t_start,
+    }
+    return _evaluation(classes, out, report)

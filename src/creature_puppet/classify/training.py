@@ -244,6 +244,7 @@ def build_training_set(
     amplitudes: Sequence[float] = (0.7,),
     arm_ratio: float = 0.0,
     min_activity: float = 0.5,
+    window_stride: int = 1,
     n_folds: int = 4,
     random_state: int = 0,
 ) -> TrainingSet:
@@ -266,6 +267,10 @@ def build_training_set(
     min_activity : cyclic windows whose feet move (relative to the torso) slower than this
         fraction of the clip's median are left out: the standing start and stop of a recorded
         walk are not gait (0: keep every window).
+    window_stride : keep every ``window_stride``-th window of each clip (and of each cadence
+        replay); noisy copies are counted from the kept windows. 1: every window (the design);
+        larger strides bound the cost of training on many clips (consecutive windows share
+        ``L - 1`` frames and add little).
     n_folds : clip segments (cross-validation folds).
     random_state : seed of the noise.
 
@@ -276,6 +281,9 @@ def build_training_set(
     spec = features or UnitFeatureSpec()
     L = spec.unit_frames
     fps = spec.fps
+    if not (isinstance(window_stride, (int, np.integer)) and window_stride >= 1):
+        raise ValueError(f"window_stride: expected a positive integer, got {window_stride!r}")
+    stride = int(window_stride)
     rng = np.random.default_rng(random_state)
     kinds_all = tuple(noise_kinds)
     if noise_ratio > 0 and not kinds_all:
@@ -308,8 +316,8 @@ def build_training_set(
         if m.n_frames < L:
             background.append(None)
             continue
-        W = _windows(m.positions, L)
-        starts = np.arange(W.shape[0])
+        W = _windows(m.positions, L)[::stride]
+        starts = np.arange(0, m.n_frames - L + 1, stride)
         background.append((m, W, starts, _segment_groups(starts, starts + L, m.n_frames, n_folds), m.standing_height()))
     pool = [(k, i) for k, b in enumerate(background) if b is not None for i in range(b[1].shape[0])]
     pool_clip = np.array([k for k, _ in pool], dtype=np.int64)
@@ -327,7 +335,7 @@ def build_training_set(
         W = _windows(m.positions, L)
         starts = np.arange(W.shape[0])
         groups = _segment_groups(starts, starts + L, m.n_frames, n_folds)
-        keep = _steady(W, fps, min_activity)
+        keep = _steady(W, fps, min_activity) & (starts % stride == 0)  # the median over every window
         W, starts, groups = W[keep], starts[keep], groups[keep]
         add(W, label, "cyclic", ci, starts, groups, scale)
         if augment:
@@ -354,7 +362,7 @@ def build_training_set(
                 s_new = np.arange(Wc.shape[0])
                 src_a = np.floor(s_new * f).astype(np.int64)
                 src_b = np.minimum(np.ceil((s_new + L - 1) * f).astype(np.int64) + 1, m.n_frames)
-                keep = _steady(Wc, fps, min_activity)
+                keep = _steady(Wc, fps, min_activity) & (s_new % stride == 0)
                 Wc, src_a, src_b = Wc[keep], src_a[keep], src_b[keep]
                 add(Wc, label, "cadence", ci, src_a, _segment_groups(src_a, src_b, m.n_frames, n_folds), scale)
         n_noise = int(round(noise_ratio * W.shape[0]))
