@@ -27,7 +27,7 @@ import numpy as np
 
 from ..core.conventions import PERFORMER_INDEX, PERFORMER_ROOT
 from ..core.motion import PerformerMotion
-from ..runtime.puppeteer import Performance, Puppeteer, PuppetState
+from ..runtime.puppeteer import Performance, Puppeteer, drive
 from .footfall import body_size
 
 __all__ = ["METHODS", "designed_frames", "make_puppeteer", "neutral_pose", "run_method"]
@@ -109,21 +109,8 @@ def make_puppeteer(model, method: str, **kwargs) -> Puppeteer:
 
 
 def _drive(pup: Puppeteer, motion: PerformerMotion) -> Performance:
-    """Stream ``motion`` frame by frame at its own rate and collect every tick (as
-    :func:`creature_puppet.runtime.run_performance` does, for any Puppeteer)."""
-    rows: list[tuple] = []
-
-    def record(st: PuppetState) -> None:
-        rows.append((st.dofs.copy(), st.root_position.copy(), st.root_yaw, st.label, st.vertex,
-                     st.from_graph.astype(np.float32), st.step_s, pup._ring[-1] / pup._scale))
-
-    pup.on_tick = record
-    for k in range(motion.n_frames):
-        pup.step(motion.positions[k], k / motion.fps)
-    dofs, pos, yaw, labels, verts, wts, dts, perf = zip(*rows, strict=True)
-    return Performance(fps=pup.fps, dofs=np.array(dofs), root_position=np.array(pos), root_yaw=np.array(yaw),
-                       labels=tuple(labels), vertices=np.array(verts), from_graph=np.array(wts),
-                       step_s=np.array(dts), performer=np.array(perf))
+    """Stream ``motion`` through ``pup`` and collect every tick (:func:`creature_puppet.runtime.puppeteer.drive`)."""
+    return drive(pup, motion)
 
 
 def performer_travel(model, perf: Performance, performer_height_m: float) -> np.ndarray:

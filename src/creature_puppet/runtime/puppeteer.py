@@ -344,24 +344,28 @@ class Performance:
         return self.dofs.shape[0]
 
 
-def run_performance(model, motion, *, performer_height_m: float | None = None, **kwargs) -> Performance:
-    """Stream a recorded performer motion through a fresh :class:`Puppeteer`, frame by frame at
-    its own rate and timestamps, and collect every internal tick.
-
-    ``performer_height_m`` defaults to the clip's own upright height (a recorded clip is its own
-    calibration recording).
-    """
-    pup = Puppeteer(model, performer_height_m=performer_height_m or motion.upright_height(), **kwargs)
+def drive(puppeteer: Puppeteer, motion) -> Performance:
+    """Stream a recorded performer motion through ``puppeteer`` frame by frame, at the motion's
+    own rate and timestamps, and collect every internal tick (any Puppeteer, subclasses too)."""
     rows: list[tuple] = []
 
     def record(st: PuppetState) -> None:
         rows.append((st.dofs.copy(), st.root_position.copy(), st.root_yaw, st.label, st.vertex,
-                     st.from_graph.astype(np.float32), st.step_s, pup._ring[-1] / pup._scale))
+                     st.from_graph.astype(np.float32), st.step_s, puppeteer._ring[-1] / puppeteer._scale))
 
-    pup.on_tick = record
+    puppeteer.on_tick = record
     for k in range(motion.n_frames):
-        pup.step(motion.positions[k], k / motion.fps)
+        puppeteer.step(motion.positions[k], k / motion.fps)
     dofs, pos, yaw, labels, verts, wts, dts, perf = zip(*rows, strict=True)
-    return Performance(fps=pup.fps, dofs=np.array(dofs), root_position=np.array(pos), root_yaw=np.array(yaw),
+    return Performance(fps=puppeteer.fps, dofs=np.array(dofs), root_position=np.array(pos), root_yaw=np.array(yaw),
                        labels=tuple(labels), vertices=np.array(verts), from_graph=np.array(wts),
                        step_s=np.array(dts), performer=np.array(perf))
+
+
+def run_performance(model, motion, *, performer_height_m: float | None = None, **kwargs) -> Performance:
+    """Stream a recorded performer motion through a fresh :class:`Puppeteer` (see :func:`drive`).
+
+    ``performer_height_m`` defaults to the clip's own upright height (a recorded clip is its own
+    calibration recording).
+    """
+    return drive(Puppeteer(model, performer_height_m=performer_height_m or motion.upright_height(), **kwargs), motion)
