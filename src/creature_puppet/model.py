@@ -1,7 +1,7 @@
 """The trained puppet model: everything the puppetry phase needs, loadable without the training data.
 
 A model holds the character (skeleton, meshes, its cyclic animations), the DOF table, the pose
-mapping, and — as the design phase grows — the motion classifier and the motion graph, with the
+mapping, the motion classifier and the motion graph, with the
 spec it was trained from and the design times. It is saved as a ``.puppet`` container (see
 :mod:`creature_puppet.io.archive`): JSON + npz, never a pickle.
 """
