@@ -289,10 +289,25 @@ def cmd_classify(args: argparse.Namespace) -> int:
 def _format_evaluation(title: str, ev) -> str:
     from .classify import NON_CYCLIC
 
-    lines = [title, ev.format(),
-             f"cyclic accuracy {ev.cyclic_accuracy():.3f}  (units of the cyclic clips labelled with their motion)",
-             f"non-cyclic accuracy {ev.recall(NON_CYCLIC):.3f}  (units of the non-cyclic clips labelled {NON_CYCLIC})"]
-    return "\n".join(lines)
+    return "\n".join([
+        title,
+        ev.format(),
+        f"cyclic accuracy {ev.cyclic_accuracy():.3f}  (units of the cyclic clips labelled with their motion)",
+        f"non-cyclic accuracy {ev.recall(NON_CYCLIC):.3f}  (units of the non-cyclic clips labelled {NON_CYCLIC})",
+    ])
+
+
+def _plain_json(value):
+    """NaN (a fold without units of a class) as null: strict JSON."""
+    import math
+
+    if isinstance(value, float) and math.isnan(value):
+        return None
+    if isinstance(value, dict):
+        return {k: _plain_json(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain_json(v) for v in value]
+    return value
 
 
 def cmd_classify_eval(args: argparse.Namespace) -> int:
@@ -305,8 +320,8 @@ def cmd_classify_eval(args: argparse.Namespace) -> int:
         raise InputError("no MANIFEST.json: not the shared data folder (give --data-root)", data_root)
     groups = [g.strip() for g in args.groups.split(",") if g.strip()] if args.groups else None
     if args.protocol == "spec" and groups is not None:
-        raise InputError("--groups applies to the loso protocol", field="--groups")
-    if args.window_stride < 1:
+        raise InputError("applies to the loso protocol only", field="--groups")
+    if args.window_stride is not None and args.window_stride < 1:
         raise InputError(f"must be a positive integer, got {args.window_stride}", field="--window-stride")
     spec = load_spec(args.spec)
     design = load_design_data(spec, data_root)
@@ -315,28 +330,32 @@ def cmd_classify_eval(args: argparse.Namespace) -> int:
     if args.protocol in ("spec", "both"):
         labelled, _ = heldout_clips(data_root, spec)
         ev = evaluate_classifier(design, labelled, data_root=data_root)
-        results["spec"] = {**ev.to_dict(), "fit_time_s": ev.report["fit_time_s"]}
+        r = ev.report
+        results["spec"] = {**ev.to_dict(), "report": {k: r[k] for k in ("n_samples", "C", "gamma_factor", "fit_time_s")}}
         text.append(_format_evaluation(
-            f"protocol spec: trained on the spec's clips only ({ev.report['n_samples']} windows, "
-            f"fit {ev.report['fit_time_s']:.1f} s), tested on the {len(ev.clips)} other labelled clips", ev))
+            f"protocol spec: trained on the spec's clips only ({r['n_samples']} windows, C {r['C']:g}, gamma_factor "
+            f"{r['gamma_factor']:g}, fit {r['fit_time_s']:.1f} s), tested on the {len(ev.clips)} other labelled clips", ev))
     if args.protocol in ("loso", "both"):
         progress = None if args.json else (lambda m: print("  " + m, file=sys.stderr))
+        stride = {} if args.window_stride is None else {"window_stride": args.window_stride}
         try:
-            ev = leave_one_subject_out(design, data_root=data_root, groups=groups, window_stride=args.window_stride,
-                                       progress=progress)
+            ev = leave_one_subject_out(design, data_root=data_root, groups=groups, progress=progress, **stride)
         except ValueError as e:
-            raise InputError(str(e), field="--groups") from None
-        results["loso"] = {**ev.to_dict(), "report": ev.report}
-        folds = ev.report["folds"]
+            raise InputError(str(e), args.spec) from None
+        r = ev.report
+        results["loso"] = {**ev.to_dict(), "report": r}
         fold_lines = [f"  {f['group']:<18} {f['n_test_clips']:4d} clips {f['n_test_units']:5d} units  trained on "
-                      f"{f['n_train_samples']:5d} windows  C {f['C']:<5g} gamma_factor {f['gamma_factor']:<5g} "
-                      f"fit {f['fit_time_s']:5.1f} s  cyclic {f['cyclic_accuracy']:.3f}  "
-                      f"non-cyclic {f['non_cyclic_accuracy']:.3f}" for f in folds]
+                      f"{f['n_train_samples']:5d} windows of {f['n_train_clips']:3d} clips  fit {f['fit_time_s']:5.1f} s  "
+                      f"cyclic {f['cyclic_accuracy']:.3f}  non-cyclic {f['non_cyclic_accuracy']:.3f}" for f in r["folds"]]
+        t = r["tuning"]
+        how = (f"C {t['C']:g}, gamma_factor {t['gamma_factor']:g} from the design's cross-validation"
+               if t["tune"] == "design" else f"C and gamma cross-validated in each fold ({t['tune']})")
         text.append(_format_evaluation(
-            f"protocol loso: leave one subject group out ({len(folds)} folds, {len(ev.clips)} clips, "
-            f"{ev.report['total_time_s']:.0f} s)", ev) + "\nper fold:\n" + "\n".join(fold_lines))
+            f"protocol loso: leave one subject group out ({len(r['folds'])} folds, {len(ev.clips)} clips; training "
+            f"windows of the other clips one every {r['window_stride']} frames; {how}; {r['total_time_s']:.0f} s)", ev)
+            + "\nper fold (test group):\n" + "\n".join(fold_lines))
     if args.json:
-        print(json.dumps(results, indent=1))
+        print(json.dumps(_plain_json(results), indent=1))
     else:
         print("\n\n".join(text))
     return 0
@@ -606,8 +625,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="evaluation protocol (default both)")
     p.add_argument("--groups", metavar="G1,G2", help="loso: test only these subject groups (e.g. "
                    "cmu-subject-5,cmu-subject-7; default every group)")
-    p.add_argument("--window-stride", type=int, default=10, metavar="N",
-                   help="loso: training windows of the non-spec clips, one every N frames (default 10)")
+    p.add_argument("--window-stride", type=int, metavar="N",
+                   help="loso: training windows of the clips other than the spec's, one every N frames (default "
+                   "10, creature_puppet.classify.evaluation.LOSO_WINDOW_STRIDE); larger is faster")
     p.add_argument("--json", action="store_true", help="print JSON (with every clip's unit labels)")
     add_data_root(p)
     p.set_defaults(func=cmd_classify_eval)

@@ -28,7 +28,7 @@ def test_help_for_every_command(capsys):
     r = subprocess.run([sys.executable, "-m", "creature_puppet.cli", "--help"], capture_output=True, text=True)
     assert r.returncode == 0 and "usage: creature-puppet" in r.stdout
     for cmd in ["info", "convert", "demo", "features", "suggest-tags", "train", "explain-mapping", "run", "graph",
-                "classify", "bench"]:
+                "classify", "classify-eval", "bench"]:
         with pytest.raises(SystemExit) as e:
             main([cmd, "--help"])
         assert e.value.code == 0 and "usage: creature-puppet " + cmd in capsys.readouterr().out
@@ -203,3 +203,21 @@ def test_classify_eval_leave_one_subject_out_fold(capsys, data_root):
     assert code == 0 and "cyclic accuracy" in out and "cmu-subject-7" in out
     acc = float(out.split("cyclic accuracy ")[1].split()[0])
     assert acc >= 0.8  # measured 0.875: the two misses are the T-pose first units of 07_06 and 07_12
+
+
+def test_classify_eval_json_and_bad_input(capsys, data_root):
+    fox = EXAMPLES / "fox.toml"
+    code, out, _ = run(capsys, "classify-eval", fox, "--protocol", "loso", "--groups", "cmu-subject-5",
+                       "--window-stride", "80", "--json", "--data-root", data_root)
+    assert code == 0
+    loso = json.loads(out)["loso"]  # strict JSON: a fold without non-cyclic units has null, not NaN
+    assert loso["classes"] == ["non_cyclic", "run", "walk"] and loso["truths"] == ["walk"]
+    assert sum(map(sum, loso["confusion"])) == 15 and loso["non_cyclic_accuracy"] is None
+    (fold,) = loso["report"]["folds"]
+    assert fold["group"] == "cmu-subject-5" and fold["n_train_clips"] == 211 and fold["fit_time_s"] > 0
+    code, _, err = run(capsys, "classify-eval", fox, "--protocol", "loso", "--groups", "nobody", "--data-root", data_root)
+    assert code == 2 and "nobody" in err and "cmu-subject-7" in err  # names the groups there are
+    code, _, err = run(capsys, "classify-eval", fox, "--protocol", "spec", "--groups", "cmu-subject-5")
+    assert code == 2 and "--groups" in err
+    code, _, err = run(capsys, "classify-eval", fox, "--data-root", EXAMPLES)
+    assert code == 2 and "MANIFEST.json" in err

@@ -15,6 +15,16 @@ Two protocols measure the classifier on the shared data:
   held-out ones and the spec's own) belongs to a subject group (:func:`subject_group`): CMU by
   subject, Bandai-Namco by dataset. Each group in turn is tested on a classifier trained on the
   spec's training set and every labelled clip of the other groups, with the design's settings.
+
+Measured on the Fox spec (``creature-puppet classify-eval examples/fox.toml``; units of the cyclic
+clips labelled with their motion / units of the non-cyclic clips labelled ``non_cyclic``):
+spec 0.857 / 0.998 (201 clips), leave one subject out 0.914 / 0.985 (212 clips, six folds, about
+90 s on two cores). Most of the 153 missed cyclic units are in a few clips: Bandai dataset-2's
+"elderly" runs, grounded and at walking speed, a walk's motion (37 units labelled walk),
+dataset-1's hesitant "not-confident" walk at 0.45 m/s (46 of its 48 units labelled non_cyclic)
+and its bouncy "musical" and "happy" walks (partly labelled run). Runs with a flight phase are
+recognised 0.976; the misses are whole stretches of a clip, so smoothing the labels over the
+last 3 units would gain little (0.921).
 """
 
 from __future__ import annotations
@@ -167,6 +177,7 @@ class Evaluation:
             "confusion": self.confusion.tolist(),
             "recall": {t: self.recall(t) for t in self.truths},
             "cyclic_accuracy": self.cyclic_accuracy(),
+            "non_cyclic_accuracy": self.recall(NON_CYCLIC),
             "clips": [{**c, "predicted": list(c["predicted"])} for c in self.clips],
         }
 
@@ -324,8 +335,8 @@ def subject_group(entry: Mapping[str, Any]) -> str:
       dataset was recorded by three professional actors, but the actor of each file is not
       published, so the dataset is the finest honest grouping; whether the two datasets share
       actors is not published either, and both were post-processed to one set of body
-      proportions. A Bandai fold therefore holds out a recording session and its 16 (dataset-1)
-      or 5 (dataset-2) acted styles, not with certainty a person.
+      proportions. A Bandai fold therefore holds out a recording session and its styles (15 in
+      dataset-1, 7 in dataset-2, "normal" included), not with certainty a person.
     * Other entries: their ``subject`` (``"msrc-12-participant-06"``), else the file itself.
     """
     file = str(entry.get("file", ""))
@@ -415,12 +426,14 @@ def leave_one_subject_out(
 
     * ``"design"`` (default): chosen once by the design's own cross-validation on the spec's
       training set (what :func:`design_classifier` picks) and kept in every fold, fixed before
-      any fold is seen. On the Fox spec the folds that did not serve as the final test measured
-      this better than a cross-validation inside each fold (the Bandai dataset-2 fold: cyclic
-      0.952, against 0.923 with ``"segment"`` and 0.912 with ``"clip"``): folds inside a
-      fold's training set hold out parts or clips of the same subjects and cannot tell which
-      kernel generalises to another subject. (The spec's clips that choose them are among the
-      tested ones: two numbers out of nine candidates, chosen without the other clips.)
+      any fold is seen; the folds then fit without cross-validation (their probabilities are
+      calibrated in-sample; the labels do not depend on it). On the Fox spec the validation
+      folds (Bandai dataset-2 and CMU; dataset-1 kept as the test) measured this better than a
+      cross-validation inside each fold (dataset-2: cyclic 0.952, against 0.925 with
+      ``"segment"`` and 0.912 with ``"clip"``; the CMU folds equal or better): folds inside a fold's
+      training set hold out parts or clips of the same subjects and cannot tell which kernel
+      generalises to another subject. (The spec's clips that choose them are also tested, in
+      their groups' folds: a weak leak of two numbers picked among nine candidates.)
     * ``"segment"``: cross-validated in each fold over clip segments, as the design does.
     * ``"clip"``: cross-validated in each fold over whole clips (``GroupKFold`` by clip).
 
@@ -443,7 +456,8 @@ def leave_one_subject_out(
     tune : ``"design"``, ``"segment"`` or ``"clip"`` (see above).
     window_stride : training windows of the non-spec clips, one every ``window_stride`` frames.
     copy_others : the non-spec clips get the spec's copies too (augmentation, noisy background
-        copies); False: their windows only.
+        copies); False: their windows only (measured on the Fox spec's dataset-2 fold: cyclic
+        0.907 against 0.952).
     truth : MANIFEST label -> class (default :data:`DEFAULT_TRUTH`).
     progress : called with a line per fold.
     training_kwargs : passed to :func:`build_training_set` (``noise_ratio``, ``augment``, ...).
@@ -474,15 +488,18 @@ def leave_one_subject_out(
     classes = sorted({label for _, label, _ in spec_cyclic} | {NON_CYCLIC})
     labelled, _ = heldout_clips(root, design.spec, truth=truth)
     skipped = [(f, t) for f, t in labelled if t not in classes]
-    extra = [(f, t, _read_clip(f, root, spec.fps)) for f, t in labelled if t in classes]
+    labelled = [(f, t) for f, t in labelled if t in classes]
+    test_files = [f for f, _ in labelled] + ([f for f, _, _ in spec_cyclic] + [f for f, _ in spec_background]
+                                             if spec_in_folds else [])
+    all_groups = sorted({group_of(f) for f in test_files})
+    groups = all_groups if groups is None else list(groups)
+    unknown = sorted(set(groups) - set(all_groups))
+    if unknown or not groups:
+        raise ValueError(f"groups: {unknown or 'none'} to test (groups with a labelled clip: {', '.join(all_groups)})")
+    extra = [(f, t, _read_clip(f, root, spec.fps)) for f, t in labelled]
     tests = list(extra)
     if spec_in_folds:
         tests = [(f, label, m) for f, label, m in spec_cyclic] + [(f, NON_CYCLIC, m) for f, m in spec_background] + tests
-    all_groups = sorted({group_of(f) for f, _, _ in tests})
-    groups = all_groups if groups is None else list(groups)
-    unknown = sorted(set(groups) - set(all_groups))
-    if unknown:
-        raise ValueError(f"groups: {unknown} have no labelled clip (known: {all_groups})")
     t_load = time.perf_counter() - t_start
 
     # every training window once; a fold selects the windows of the clips outside its group

@@ -1,0 +1,98 @@
+"""Leave-one-subject-out evaluation of the motion classifier on the real clips of the shared data."""
+
+import numpy as np
+import pytest
+
+from creature_puppet.classify import (
+    NON_CYCLIC,
+    MotionClassifier,
+    UnitFeatureSpec,
+    build_training_set,
+    heldout_clips,
+    leave_one_subject_out,
+    subject_group,
+)
+from creature_puppet.classify.evaluation import LOSO_TUNING, LOSO_WINDOW_STRIDE
+
+
+def test_subject_groups_of_the_shared_data(manifest, fox_design, data_root):
+    assert subject_group({"file": "human/cmu/cmu_02_01_walk.bvh", "subject": "CMU subject 2"}) == "cmu-subject-2"
+    assert subject_group({"file": "human/bandai/dataset-1_bow_normal_001.bvh"}) == "bandai-dataset-1"
+    assert subject_group({"file": "kinect/x.csv", "subject": "MSRC-12 participant 06"}) == "msrc-12-participant-06"
+    by_file = {e["file"]: e for e in manifest}
+    labelled, _ = heldout_clips(data_root, fox_design.spec)
+    spec = fox_design.spec
+    spec_files = {r.file for c in spec.cyclic for r in c.performer} | {r.file for r in spec.non_cyclic}
+    groups = {subject_group(by_file[f]) for f in [f for f, _ in labelled] + sorted(spec_files)}
+    # CMU subject 1's only clip is a mixed one (jumps and turns): no labelled clip, no fold
+    assert groups == {"bandai-dataset-1", "bandai-dataset-2", "cmu-subject-2", "cmu-subject-5", "cmu-subject-6",
+                      "cmu-subject-7"}
+
+
+def test_leave_one_subject_out_the_two_bandai_folds(fox_design, data_root):
+    """The two Bandai-Namco folds (3,354 of the protocol's 3,455 units; the four CMU folds hold
+    101 units and cost most, each training on nearly everything) with the default settings.
+
+    Measured with the defaults (``classify-eval examples/fox.toml``, all six folds): cyclic
+    0.914, non-cyclic 0.985; dataset-1 0.880 / 0.978, dataset-2 0.952 / 1.000; the two Bandai
+    folds together 0.913 / 0.985. Below the issue's 0.95 for cyclic units: the misses are
+    dataset-2's "elderly" runs (no flight phase, at walking speed: labelled walk), dataset-1's
+    hesitant "not-confident" walk at 0.46 m/s (labelled non_cyclic) and its bouncy "musical" and
+    "happy" walks (labelled run)."""
+    assert LOSO_WINDOW_STRIDE == 10 and LOSO_TUNING[0] == "design"
+    ev = leave_one_subject_out(fox_design, data_root=data_root, groups=["bandai-dataset-1", "bandai-dataset-2"])
+    assert ev.classes == ("non_cyclic", "run", "walk") and ev.truths == ("non_cyclic", "run", "walk")
+    folds = {f["group"]: f for f in ev.report["folds"]}
+    assert set(folds) == {"bandai-dataset-1", "bandai-dataset-2"}
+    # nothing of a fold's group is trained on: 212 labelled clips (201 held out + the spec's 11)
+    assert all(f["n_train_clips"] + f["n_test_clips"] == 212 for f in folds.values())
+    assert folds["bandai-dataset-2"]["n_test_clips"] == 77 and folds["bandai-dataset-1"]["n_test_clips"] == 128
+    # the spec's own clips are tested in their group's fold
+    files = {c["file"]: c for c in ev.clips}
+    assert files["human/bandai/dataset-2_walk_normal_001.bvh"]["group"] == "bandai-dataset-2"
+    assert files["human/bandai/dataset-1_bow_normal_001.bvh"]["group"] == "bandai-dataset-1"
+    assert all(c["group"] in folds for c in ev.clips)
+    # every non-overlapping unit of every clip, as the runtime sees them
+    assert ev.confusion.sum() == sum(len(c["predicted"]) for c in ev.clips) == 3354
+    assert ev.report["tuning"]["C"] == 10.0 and ev.report["tuning"]["gamma_factor"] == 1.0
+    # the measured numbers, less a small margin
+    assert ev.cyclic_accuracy() > 0.90 and ev.recall(NON_CYCLIC) > 0.975
+    d1, d2 = folds["bandai-dataset-1"], folds["bandai-dataset-2"]
+    assert d1["cyclic_accuracy"] > 0.86 and d1["non_cyclic_accuracy"] > 0.96
+    assert d2["cyclic_accuracy"] > 0.935 and d2["non_cyclic_accuracy"] > 0.99
+    # a run with a flight phase is a run: dataset-2's runs other than the "elderly" ones
+    runs = ev.subset(lambda c: c["truth"] == "run" and "dataset-2" in c["file"] and "elderly" not in c["file"])
+    assert runs.recall("run") > 0.97
+    assert max(f["fit_time_s"] for f in folds.values()) < 60
+
+
+def test_leave_one_subject_out_rejects_unknown_groups(fox_design, data_root):
+    with pytest.raises(ValueError, match="groups: .*nobody"):
+        leave_one_subject_out(fox_design, data_root=data_root, groups=["nobody"])
+    with pytest.raises(ValueError, match="tune"):
+        leave_one_subject_out(fox_design, data_root=data_root, tune="test-folds")
+
+
+def test_spec_clips_trained_in_every_fold(fox_design, data_root):
+    # spec_in_folds=False: the spec's clips are trained on in every fold and never tested (one
+    # (C, gamma) and no cross-validation, to keep it quick)
+    quick = MotionClassifier(C=10.0, gamma_factor=1.0, n_folds=1, blocks=UnitFeatureSpec().block_widths)
+    ev = leave_one_subject_out(fox_design, data_root=data_root, groups=["cmu-subject-5"], spec_in_folds=False,
+                               classifier=quick, tune="segment", window_stride=40)
+    (fold,) = ev.report["folds"]
+    assert fold["n_train_clips"] == 211 and fold["n_test_clips"] == 1
+    assert [c["file"] for c in ev.clips] == ["human/cmu/cmu_05_01_walk.bvh"]
+    assert np.mean(np.array(ev.clips[0]["predicted"]) == "walk") > 0.85  # measured 14 of 15 units
+
+
+def test_training_windows_every_stride_frames(fox_design):
+    cyclic = [(pair.name, perf) for pair, _, perf in fox_design.cyclic]
+    full = build_training_set(cyclic, fox_design.non_cyclic)
+    ts = build_training_set(cyclic, fox_design.non_cyclic, window_stride=5)
+    for src in ("cyclic", "non_cyclic", "mirror", "amplitude"):
+        assert np.all(ts.start[ts.source == src] % 5 == 0)
+        assert set(ts.start[ts.source == src]) <= set(full.start[full.source == src])
+    assert (ts.source == "non_cyclic").sum() == sum(-(-(m.n_frames - 9) // 5) for m in fox_design.non_cyclic)
+    assert abs((ts.source == "cyclic").sum() - (full.source == "cyclic").sum() / 5) <= 3
+    with pytest.raises(ValueError, match="window_stride"):
+        build_training_set(cyclic, window_stride=0)
