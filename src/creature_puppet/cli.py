@@ -311,7 +311,7 @@ def _plain_json(value):
 
 
 def cmd_classify_eval(args: argparse.Namespace) -> int:
-    from .classify import evaluate_classifier, heldout_clips, leave_one_subject_out
+    from .classify import evaluate_classifier, heldout_clips, leave_clips_out, leave_one_subject_out
     from .config import load_spec
     from .io.assets import default_data_root, load_design_data
 
@@ -319,15 +319,20 @@ def cmd_classify_eval(args: argparse.Namespace) -> int:
     if not (data_root / "MANIFEST.json").is_file():
         raise InputError("no MANIFEST.json: not the shared data folder (give --data-root)", data_root)
     groups = [g.strip() for g in args.groups.split(",") if g.strip()] if args.groups else None
-    if args.protocol == "spec" and groups is not None:
-        raise InputError("applies to the loso protocol only", field="--groups")
+    protocols = ("spec", "clips", "loso") if args.protocol == "all" else (args.protocol,)
+    if groups is not None and len(protocols) != 1 or args.protocol == "spec" and groups is not None:
+        raise InputError("names the folds of one protocol: give --protocol clips or loso with it", field="--groups")
+    if args.folds is not None and "clips" not in protocols:
+        raise InputError("applies to the clips protocol only", field="--folds")
+    if args.folds is not None and (args.folds < 0 or args.folds == 1):
+        raise InputError(f"expected 0 (one fold per clip) or at least 2, got {args.folds}", field="--folds")
     if args.window_stride is not None and args.window_stride < 1:
         raise InputError(f"must be a positive integer, got {args.window_stride}", field="--window-stride")
     spec = load_spec(args.spec)
     design = load_design_data(spec, data_root)
     results: dict = {}
     text = []
-    if args.protocol in ("spec", "both"):
+    if "spec" in protocols:
         labelled, _ = heldout_clips(data_root, spec)
         ev = evaluate_classifier(design, labelled, data_root=data_root)
         r = ev.report
@@ -335,23 +340,32 @@ def cmd_classify_eval(args: argparse.Namespace) -> int:
         text.append(_format_evaluation(
             f"protocol spec: trained on the spec's clips only ({r['n_samples']} windows, C {r['C']:g}, gamma_factor "
             f"{r['gamma_factor']:g}, fit {r['fit_time_s']:.1f} s), tested on the {len(ev.clips)} other labelled clips", ev))
-    if args.protocol in ("loso", "both"):
-        progress = None if args.json else (lambda m: print("  " + m, file=sys.stderr))
-        stride = {} if args.window_stride is None else {"window_stride": args.window_stride}
+    progress = None if args.json else (lambda m: print("  " + m, file=sys.stderr))
+    stride = {} if args.window_stride is None else {"window_stride": args.window_stride}
+    for name in ("clips", "loso"):
+        if name not in protocols:
+            continue
         try:
-            ev = leave_one_subject_out(design, data_root=data_root, groups=groups, progress=progress, **stride)
+            if name == "clips":
+                folds = {} if args.folds is None else {"n_folds": args.folds}
+                ev = leave_clips_out(design, data_root=data_root, groups=groups, progress=progress, **folds, **stride)
+            else:
+                ev = leave_one_subject_out(design, data_root=data_root, groups=groups, progress=progress, **stride)
         except ValueError as e:
             raise InputError(str(e), args.spec) from None
         r = ev.report
-        results["loso"] = {**ev.to_dict(), "report": r}
-        fold_lines = [f"  {f['group']:<18} {f['n_test_clips']:4d} clips {f['n_test_units']:5d} units  trained on "
+        results[name] = {**ev.to_dict(), "report": r}
+        w = max(len(f["group"]) for f in r["folds"])
+        fold_lines = [f"  {f['group']:<{w}} {f['n_test_clips']:4d} clips {f['n_test_units']:5d} units  trained on "
                       f"{f['n_train_samples']:5d} windows of {f['n_train_clips']:3d} clips  fit {f['fit_time_s']:5.1f} s  "
                       f"cyclic {f['cyclic_accuracy']:.3f}  non-cyclic {f['non_cyclic_accuracy']:.3f}" for f in r["folds"]]
         t = r["tuning"]
         how = (f"C {t['C']:g}, gamma_factor {t['gamma_factor']:g} from the design's cross-validation"
                if t["tune"] == "design" else f"C and gamma cross-validated in each fold ({t['tune']})")
+        what = ("clip folds: the labelled clips dealt into folds by class" if name == "clips"
+                else "loso: leave one subject group out")
         text.append(_format_evaluation(
-            f"protocol loso: leave one subject group out ({len(r['folds'])} folds, {len(ev.clips)} clips; training "
+            f"protocol {what} ({len(r['folds'])} folds, {len(ev.clips)} clips; training "
             f"windows of the other clips one every {r['window_stride']} frames; {how}; {r['total_time_s']:.0f} s)", ev)
             + "\nper fold (test group):\n" + "\n".join(fold_lines))
     if args.json:
@@ -617,17 +631,22 @@ def build_parser() -> argparse.ArgumentParser:
         "labelled clips of the shared data (MANIFEST labels: walk, run, dash -> run, gestures -> non_cyclic), "
         "the confusion matrix (rows truth, columns predicted) with recalls, the cyclic accuracy and the "
         "non-cyclic accuracy. Protocol spec: trained on the spec's clips only, tested on every other labelled "
-        "clip. Protocol loso: leave one subject group out (CMU subjects, Bandai-Namco datasets); each fold "
-        "trains on the spec's clips and the other groups' clips and tests its own group.",
+        "clip. Protocol clips: the labelled clips (the spec's included) dealt into folds, stratified by class; "
+        "each fold is tested on a classifier trained on the spec's clips and the other folds' clips (new takes "
+        "of known performers). Protocol loso: leave one subject group out (CMU subjects, Bandai-Namco "
+        "datasets), trained alike (new performers). Protocol all: the three, in that order.",
     )
     p.add_argument("spec", help="puppet spec (TOML)")
-    p.add_argument("--protocol", choices=("loso", "spec", "both"), default="both",
-                   help="evaluation protocol (default both)")
-    p.add_argument("--groups", metavar="G1,G2", help="loso: test only these subject groups (e.g. "
-                   "cmu-subject-5,cmu-subject-7; default every group)")
+    p.add_argument("--protocol", choices=("spec", "clips", "loso", "all"), default="all",
+                   help="evaluation protocol (default all)")
+    p.add_argument("--folds", type=int, metavar="K",
+                   help="clips: number of folds (default 10, creature_puppet.classify.evaluation.CLIP_FOLDS); "
+                   "0: one fold per clip (leave one clip out, one fit per clip)")
+    p.add_argument("--groups", metavar="G1,G2", help="clips or loso: test only these folds (e.g. clips-1,clips-2 "
+                   "or cmu-subject-5,cmu-subject-7; default every fold)")
     p.add_argument("--window-stride", type=int, metavar="N",
-                   help="loso: training windows of the clips other than the spec's, one every N frames (default "
-                   "10, creature_puppet.classify.evaluation.LOSO_WINDOW_STRIDE); larger is faster")
+                   help="clips and loso: training windows of the clips other than the spec's, one every N frames "
+                   "(default 10, creature_puppet.classify.evaluation.LOSO_WINDOW_STRIDE); larger is faster")
     p.add_argument("--json", action="store_true", help="print JSON (with every clip's unit labels)")
     add_data_root(p)
     p.set_defaults(func=cmd_classify_eval)

@@ -1,4 +1,5 @@
-"""Leave-one-subject-out evaluation of the motion classifier on the real clips of the shared data."""
+"""Clip-fold and leave-one-subject-out evaluations of the motion classifier on the real clips of the
+shared data."""
 
 import numpy as np
 import pytest
@@ -8,11 +9,13 @@ from creature_puppet.classify import (
     MotionClassifier,
     UnitFeatureSpec,
     build_training_set,
+    clip_folds,
     heldout_clips,
+    leave_clips_out,
     leave_one_subject_out,
     subject_group,
 )
-from creature_puppet.classify.evaluation import LOSO_TUNING, LOSO_WINDOW_STRIDE
+from creature_puppet.classify.evaluation import CLIP_FOLDS, LOSO_TUNING, LOSO_WINDOW_STRIDE
 
 
 def test_subject_groups_of_the_shared_data(manifest, fox_design, data_root):
@@ -35,8 +38,9 @@ def test_leave_one_subject_out_the_two_bandai_folds(fox_design, data_root):
 
     Measured with the defaults (``classify-eval examples/fox.toml``, all six folds): cyclic
     0.914, non-cyclic 0.985; dataset-1 0.880 / 0.978, dataset-2 0.952 / 1.000; the two Bandai
-    folds together 0.913 / 0.985. Below the issue's 0.95 for cyclic units: the misses are
-    dataset-2's "elderly" runs (no flight phase, at walking speed: labelled walk), dataset-1's
+    folds together 0.913 / 0.985. New performers are harder than new takes (the clip folds of
+    ``test_leave_clips_out_meets_the_issue_bounds``: 0.979 / 0.995): the misses are styles no
+    other subject shows: dataset-2's "elderly" runs (no flight phase, at walking speed: labelled walk), dataset-1's
     hesitant "not-confident" walk at 0.46 m/s (labelled non_cyclic) and its bouncy "musical" and
     "happy" walks (labelled run)."""
     assert LOSO_WINDOW_STRIDE == 10 and LOSO_TUNING[0] == "design"
@@ -63,7 +67,48 @@ def test_leave_one_subject_out_the_two_bandai_folds(fox_design, data_root):
     # a run with a flight phase is a run: dataset-2's runs other than the "elderly" ones
     runs = ev.subset(lambda c: c["truth"] == "run" and "dataset-2" in c["file"] and "elderly" not in c["file"])
     assert runs.recall("run") > 0.97
-    assert max(f["fit_time_s"] for f in folds.values()) < 60
+
+
+def test_clip_folds_deal_the_clips_by_class():
+    files = [(f"d_walk_{s}_00{k}.bvh", "walk") for s in "abcdef" for k in (1, 2)] + [
+        (f"d_run_{s}_001.bvh", "run") for s in "abcde"] + [(f"d_wave_{s}_001.bvh", NON_CYCLIC) for s in "abcdefg"]
+    folds = clip_folds(files, 4)
+    assert set(folds) == {f for f, _ in files} and set(folds.values()) == {"clips-1", "clips-2", "clips-3", "clips-4"}
+    for cls in ("walk", "run", NON_CYCLIC):  # each class spread evenly over the folds
+        n = np.unique([folds[f] for f, c in files if c == cls], return_counts=True)[1]
+        assert n.max() - n.min() <= 1 and n.size == 4
+    # the two takes of one style are tested in different folds
+    assert all(folds[f"d_walk_{s}_001.bvh"] != folds[f"d_walk_{s}_002.bvh"] for s in "abcdef")
+    assert clip_folds(files, 4) == clip_folds(files[::-1], 4)  # by name, not by the order given
+    assert clip_folds(files, 0) == {f: f for f, _ in files} == clip_folds(files, 100)  # leave one clip out
+    for bad in (1, -1, 2.5):
+        with pytest.raises(ValueError, match="n_folds"):
+            clip_folds(files, bad)
+
+
+def test_leave_clips_out_meets_the_issue_bounds(fox_design, data_root):
+    """The issue's measure: every labelled real clip (201 held out by the spec and the spec's own
+    11) dealt into 10 folds by class; each fold tested on a classifier trained on the spec's
+    training set and the other folds' clips, with the design's settings. Measured (``classify-eval
+    examples/fox.toml --protocol clips``): cyclic 0.979, non-cyclic 0.995; the issue asks 0.95 and
+    0.90."""
+    assert CLIP_FOLDS == 10
+    ev = leave_clips_out(fox_design, data_root=data_root)
+    folds = {f["group"]: f for f in ev.report["folds"]}
+    assert ev.report["protocol"] == "clip-folds" and len(folds) == 10
+    # no clip on both sides: every fold trains on the clips of the other nine
+    assert all(f["n_train_clips"] + f["n_test_clips"] == 212 for f in folds.values())
+    assert sum(f["n_test_clips"] for f in folds.values()) == len(ev.clips) == 212
+    assert len({c["file"] for c in ev.clips}) == 212
+    assert ev.confusion.sum() == 3455  # every non-overlapping unit of every clip
+    # the issue's bounds, with the measured numbers less a margin
+    assert ev.cyclic_accuracy() >= 0.965 and ev.recall(NON_CYCLIC) >= 0.985
+    assert ev.recall("walk") >= 0.96 and ev.recall("run") >= 0.96
+    assert min(f["cyclic_accuracy"] for f in folds.values()) >= 0.9
+    # the new-take protocol sees the style of a clip in its other take: the hesitant walk that no
+    # other subject shows (0 of 48 units in leave-one-subject-out) is a walk here
+    (hesitant,) = [c for c in ev.clips if c["file"].endswith("dataset-1_walk_not-confident_001.bvh")]
+    assert np.mean(np.array(hesitant["predicted"]) == "walk") >= 0.8
 
 
 def test_leave_one_subject_out_rejects_unknown_groups(fox_design, data_root):

@@ -205,6 +205,19 @@ def test_classify_eval_leave_one_subject_out_fold(capsys, data_root):
     assert acc >= 0.8  # measured 0.875: the two misses are the T-pose first units of 07_06 and 07_12
 
 
+def test_classify_eval_clip_fold(capsys, data_root):
+    # one of 10 clip folds: 21 of the 212 labelled clips held out, trained on the other 191
+    code, out, err = run(capsys, "classify-eval", EXAMPLES / "fox.toml", "--protocol", "clips", "--groups",
+                         "clips-4", "--window-stride", "40", "--json", "--data-root", data_root)
+    assert code == 0
+    clips = json.loads(out)["clips"]
+    (fold,) = clips["report"]["folds"]
+    assert fold["group"] == "clips-4" and fold["n_test_clips"] == 21 and fold["n_train_clips"] == 191
+    assert clips["report"]["protocol"] == "clip-folds" and clips["report"]["n_folds"] == 10
+    assert set(clips["truths"]) == {"non_cyclic", "run", "walk"}  # stratified: every class in every fold
+    assert clips["cyclic_accuracy"] >= 0.9 and clips["non_cyclic_accuracy"] >= 0.9
+
+
 def test_classify_eval_json_and_bad_input(capsys, data_root):
     fox = EXAMPLES / "fox.toml"
     code, out, _ = run(capsys, "classify-eval", fox, "--protocol", "loso", "--groups", "cmu-subject-5",
@@ -219,5 +232,11 @@ def test_classify_eval_json_and_bad_input(capsys, data_root):
     assert code == 2 and "nobody" in err and "cmu-subject-7" in err  # names the groups there are
     code, _, err = run(capsys, "classify-eval", fox, "--protocol", "spec", "--groups", "cmu-subject-5")
     assert code == 2 and "--groups" in err
+    code, _, err = run(capsys, "classify-eval", fox, "--groups", "clips-1")  # all three protocols
+    assert code == 2 and "--groups" in err
+    code, _, err = run(capsys, "classify-eval", fox, "--protocol", "loso", "--folds", "5")
+    assert code == 2 and "--folds" in err
+    code, _, err = run(capsys, "classify-eval", fox, "--protocol", "clips", "--folds", "1")
+    assert code == 2 and "--folds" in err
     code, _, err = run(capsys, "classify-eval", fox, "--data-root", EXAMPLES)
     assert code == 2 and "MANIFEST.json" in err

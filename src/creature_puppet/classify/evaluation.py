@@ -7,24 +7,29 @@ of the spec's own clips in turn. ``heldout_clips`` picks the honest evaluation c
 data from its MANIFEST: every labelled clip the spec does not name, with MANIFEST labels mapped to
 the spec's classes.
 
-Two protocols measure the classifier on the shared data:
+Three protocols measure the classifier on the shared data:
 
 * **spec** (:func:`evaluate_classifier` on :func:`heldout_clips`): trained on the spec's few clips
   only, tested on every other labelled clip: what the designer's recordings alone generalise to.
-* **leave one subject out** (:func:`leave_one_subject_out`): every labelled real clip (the
-  held-out ones and the spec's own) belongs to a subject group (:func:`subject_group`): CMU by
-  subject, Bandai-Namco by dataset. Each group in turn is tested on a classifier trained on the
-  spec's training set and every labelled clip of the other groups, with the design's settings.
+* **clip folds** (:func:`leave_clips_out`): every labelled real clip (the held-out ones and the
+  spec's own) is dealt into one of 10 folds, stratified by class; each fold is tested on a
+  classifier trained on the spec's training set and every labelled clip of the other folds, with
+  the design's settings: new takes of known performers and styles (leave-one-clip-out with a
+  tenth of the clips out at once).
+* **leave one subject out** (:func:`leave_one_subject_out`): the same, with the clips grouped by
+  subject (:func:`subject_group`): CMU by subject, Bandai-Namco by dataset: new performers.
 
 Measured on the Fox spec (``creature-puppet classify-eval examples/fox.toml``; units of the cyclic
 clips labelled with their motion / units of the non-cyclic clips labelled ``non_cyclic``):
-spec 0.857 / 0.998 (201 clips), leave one subject out 0.914 / 0.985 (212 clips, six folds, about
-90 s on two cores). Most of the 153 missed cyclic units are in a few clips: Bandai dataset-2's
-"elderly" runs, grounded and at walking speed, a walk's motion (37 units labelled walk),
-dataset-1's hesitant "not-confident" walk at 0.45 m/s (46 of its 48 units labelled non_cyclic)
-and its bouncy "musical" and "happy" walks (partly labelled run). Runs with a flight phase are
-recognised 0.976; the misses are whole stretches of a clip, so smoothing the labels over the
-last 3 units would gain little (0.921).
+spec 0.857 / 0.998 (201 clips), clip folds 0.979 / 0.995 (212 clips), leave one subject out
+0.914 / 0.985 (212 clips, six folds). The subject folds miss what no other subject shows: most
+of their 153 missed cyclic units are in a few clips: Bandai dataset-2's "elderly" runs, grounded
+and at walking speed, a walk's motion (37 units labelled walk), dataset-1's hesitant
+"not-confident" walk at 0.45 m/s (46 of its 48 units labelled non_cyclic) and its bouncy
+"musical" and "happy" walks (partly labelled run); in the clip folds, where the other take of
+each style is trained on, the hesitant walk is recognised 44 of 48. Runs with a flight phase are
+recognised 0.976 by the subject folds; their misses are whole stretches of a clip, so smoothing
+the labels over the last 3 units would gain little (0.921).
 """
 
 from __future__ import annotations
@@ -64,8 +69,18 @@ GESTURE_LABELS: tuple[str, ...] = (
 DEFAULT_TRUTH: dict[str, str] = {"walk": "walk", "run": "run", "dash": "run", **{g: NON_CYCLIC for g in GESTURE_LABELS}}
 #: How :func:`leave_one_subject_out` chooses ``C`` and ``gamma`` (see there).
 LOSO_TUNING = ("design", "segment", "clip")
-#: Training windows of the non-spec clips in :func:`leave_one_subject_out`: one every this many frames.
+#: Training windows of the non-spec clips in :func:`leave_one_subject_out` and :func:`leave_clips_out`:
+#: one every this many frames.
 LOSO_WINDOW_STRIDE = 10
+#: Folds of :func:`leave_clips_out`.
+CLIP_FOLDS = 10
+
+
+def _natural(name: str) -> tuple:
+    """Sort key putting ``clips-2`` before ``clips-10``."""
+    import re
+
+    return tuple(int(t) if t.isdigit() else t for t in re.split(r"(\d+)", name))
 
 
 def airborne_fraction(motion: PerformerMotion, *, clearance_m: float = 0.05) -> float:
@@ -468,6 +483,106 @@ def leave_one_subject_out(
     each clip dict has its ``group``; ``report["folds"]`` holds per fold the group, training and
     test sizes, ``C`` and ``gamma_factor``, its accuracies and its fit time (seconds).
     """
+    root = Path(data_root if data_root is not None else default_data_root())
+    manifest = {e["file"]: e for e in json.loads((root / "MANIFEST.json").read_text(encoding="utf-8"))}
+
+    def assign(files: Sequence[tuple[str, str]]) -> dict[str, str]:
+        return {f: subject_group(manifest[f]) if f in manifest else "spec" for f, _ in files}
+
+    return _leave_groups_out(
+        spec_or_design, assign, "leave-one-subject-out", data_root=root, groups=groups, classifier=classifier,
+        features=features, use_range_clips=use_range_clips, spec_in_folds=spec_in_folds, tune=tune,
+        window_stride=window_stride, copy_others=copy_others, truth=truth, progress=progress, **training_kwargs)
+
+
+def clip_folds(files: Sequence[tuple[str, str]], n_folds: int = CLIP_FOLDS) -> dict[str, str]:
+    """Deal clips into ``n_folds`` folds, stratified by class: the (file, class) pairs sorted by
+    class, then file, go round-robin to ``"clips-1"`` ... ``"clips-<n_folds>"``, so every fold
+    holds about the same mix of classes, and two takes of one style (``..._001``, ``..._002``)
+    land in different folds. ``n_folds`` 0 or at least the number of clips: one fold per clip,
+    named by its file (leave one clip out)."""
+    if not (isinstance(n_folds, (int, np.integer)) and n_folds >= 0) or n_folds == 1:
+        raise ValueError(f"n_folds: expected 0 (one fold per clip) or an integer >= 2, got {n_folds!r}")
+    ordered = sorted(dict(files).items(), key=lambda ft: (ft[1], ft[0]))
+    if n_folds == 0 or n_folds >= len(ordered):
+        return {f: f for f, _ in ordered}
+    return {f: f"clips-{k % n_folds + 1}" for k, (f, _) in enumerate(ordered)}
+
+
+def leave_clips_out(
+    spec_or_design: str | Path | PuppetSpec | DesignData,
+    *,
+    data_root: str | Path | None = None,
+    n_folds: int = CLIP_FOLDS,
+    groups: Sequence[str] | None = None,
+    classifier: MotionClassifier | None = None,
+    features: UnitFeatureSpec | None = None,
+    use_range_clips: bool = True,
+    spec_in_folds: bool = True,
+    tune: str = "design",
+    window_stride: int = LOSO_WINDOW_STRIDE,
+    copy_others: bool = True,
+    truth: Mapping[str, str] | None = None,
+    progress: Callable[[str], None] | None = None,
+    **training_kwargs: Any,
+) -> Evaluation:
+    """Clip-grouped cross-validation over every labelled real clip of the shared data.
+
+    The clips, and the settings of each fold, are those of :func:`leave_one_subject_out`; only
+    the grouping differs: the clips are dealt into ``n_folds`` folds by :func:`clip_folds`, and
+    each fold is tested on a classifier trained on the spec's clips and every labelled clip of
+    the other folds. No clip, and no copy made from it, is ever on both sides. With
+    ``n_folds=0`` each clip is its own fold: leave one clip out, one fit per clip (212 for the
+    Fox spec, about half an hour here); the default 10 folds hold out a tenth of the clips at a
+    time, so each test clip is classified with less training data than leave-one-clip-out
+    would give it (a stricter measure, at a twentieth of the cost).
+
+    Unlike :func:`leave_one_subject_out`, the other clips of a held-out clip's performer (and,
+    for Bandai-Namco, of its acted style) are usually trained on: this measures a new take of
+    known performers, the subject protocol new performers.
+
+    Parameters
+    ----------
+    n_folds : folds (default :data:`CLIP_FOLDS`); 0: one per clip.
+    groups : the folds to test (``"clips-3"``, ...; with ``n_folds=0``, clip files); default all.
+    Others : as :func:`leave_one_subject_out`.
+
+    Returns
+    -------
+    Evaluation — as :func:`leave_one_subject_out`; ``report["protocol"]`` is
+    ``"clip-folds"`` and ``report["n_folds"]`` the number of folds.
+    """
+    clip_folds([], n_folds)  # check n_folds before loading anything
+
+    def assign(files: Sequence[tuple[str, str]]) -> dict[str, str]:
+        return clip_folds(files, n_folds)
+
+    return _leave_groups_out(
+        spec_or_design, assign, "clip-folds", data_root=data_root, groups=groups, classifier=classifier,
+        features=features, use_range_clips=use_range_clips, spec_in_folds=spec_in_folds, tune=tune,
+        window_stride=window_stride, copy_others=copy_others, truth=truth, progress=progress, **training_kwargs)
+
+
+def _leave_groups_out(
+    spec_or_design: str | Path | PuppetSpec | DesignData,
+    assign: Callable[[Sequence[tuple[str, str]]], dict[str, str]],
+    protocol: str,
+    *,
+    data_root: str | Path | None,
+    groups: Sequence[str] | None,
+    classifier: MotionClassifier | None,
+    features: UnitFeatureSpec | None,
+    use_range_clips: bool,
+    spec_in_folds: bool,
+    tune: str,
+    window_stride: int,
+    copy_others: bool,
+    truth: Mapping[str, str] | None,
+    progress: Callable[[str], None] | None,
+    **training_kwargs: Any,
+) -> Evaluation:
+    """The folds of :func:`leave_one_subject_out` and :func:`leave_clips_out`: ``assign`` maps
+    the (file, class) pairs of every test clip to its group."""
     import time
 
     from sklearn.base import clone
@@ -479,19 +594,20 @@ def leave_one_subject_out(
     params = design.spec.parameters
     spec = spec_features(params, features)
     root = Path(data_root if data_root is not None else default_data_root())
-    manifest = {e["file"]: e for e in json.loads((root / "MANIFEST.json").read_text(encoding="utf-8"))}
-
-    def group_of(file: str) -> str:
-        return subject_group(manifest[file]) if file in manifest else "spec"
 
     spec_cyclic, spec_background = _spec_clips(design, use_range_clips)
     classes = sorted({label for _, label, _ in spec_cyclic} | {NON_CYCLIC})
     labelled, _ = heldout_clips(root, design.spec, truth=truth)
     skipped = [(f, t) for f, t in labelled if t not in classes]
     labelled = [(f, t) for f, t in labelled if t in classes]
-    test_files = [f for f, _ in labelled] + ([f for f, _, _ in spec_cyclic] + [f for f, _ in spec_background]
-                                             if spec_in_folds else [])
-    all_groups = sorted({group_of(f) for f in test_files})
+    test_files = list(labelled) + ([(f, label) for f, label, _ in spec_cyclic] + [(f, NON_CYCLIC) for f, _ in spec_background]
+                                   if spec_in_folds else [])
+    group_map = assign(test_files)
+
+    def group_of(file: str) -> str:
+        return group_map.get(file, "")
+
+    all_groups = sorted(set(group_map.values()), key=_natural)
     groups = all_groups if groups is None else list(groups)
     unknown = sorted(set(groups) - set(all_groups))
     if unknown or not groups:
@@ -570,7 +686,8 @@ def leave_one_subject_out(
                      f"windows of {fd['n_train_clips']} clips (C {fd['C']:g}, gamma_factor {fd['gamma_factor']:g}) "
                      f"in {t_fit:.1f} s; cyclic {fd['cyclic_accuracy']:.3f}, non-cyclic {fd['non_cyclic_accuracy']:.3f}")
     report = {
-        "protocol": "leave-one-subject-out",
+        "protocol": protocol,
+        "n_folds": len(all_groups),
         "groups": groups,
         "spec_in_folds": bool(spec_in_folds),
         "window_stride": int(window_stride),
