@@ -37,12 +37,12 @@ def test_leave_one_subject_out_the_two_bandai_folds(fox_design, data_root):
     101 units and cost most, each training on nearly everything) with the default settings.
 
     Measured with the defaults (``classify-eval examples/fox.toml``, all six folds): cyclic
-    0.914, non-cyclic 0.985; dataset-1 0.880 / 0.978, dataset-2 0.952 / 1.000; the two Bandai
-    folds together 0.913 / 0.985. New performers are harder than new takes (the clip folds of
-    ``test_leave_clips_out_meets_the_issue_bounds``: 0.979 / 0.995): the misses are styles no
-    other subject shows: dataset-2's "elderly" runs (no flight phase, at walking speed: labelled walk), dataset-1's
-    hesitant "not-confident" walk at 0.46 m/s (labelled non_cyclic) and its bouncy "musical" and
-    "happy" walks (labelled run)."""
+    0.921, non-cyclic 0.998; dataset-1 0.886 / 0.997, dataset-2 0.960 / 1.000. New performers
+    are harder than new takes (the clip folds of ``test_leave_clips_out_meets_the_issue_bounds``:
+    0.982 / 0.995): the misses are acted styles no other subject shows: dataset-2's "elderly"
+    runs (no flight phase, at walking speed: labelled walk), dataset-1's hesitant
+    "not-confident" walk at 0.47 m/s with the hands at the chest (labelled non_cyclic) and its
+    bouncy "musical" and "happy" walks (labelled run)."""
     assert LOSO_WINDOW_STRIDE == 10 and LOSO_TUNING[0] == "design"
     ev = leave_one_subject_out(fox_design, data_root=data_root, groups=["bandai-dataset-1", "bandai-dataset-2"])
     assert ev.classes == ("non_cyclic", "run", "walk") and ev.truths == ("non_cyclic", "run", "walk")
@@ -60,10 +60,10 @@ def test_leave_one_subject_out_the_two_bandai_folds(fox_design, data_root):
     assert ev.confusion.sum() == sum(len(c["predicted"]) for c in ev.clips) == 3354
     assert ev.report["tuning"]["C"] == 10.0 and ev.report["tuning"]["gamma_factor"] == 1.0
     # the measured numbers, less a small margin
-    assert ev.cyclic_accuracy() > 0.90 and ev.recall(NON_CYCLIC) > 0.975
+    assert ev.cyclic_accuracy() > 0.905 and ev.recall(NON_CYCLIC) > 0.985
     d1, d2 = folds["bandai-dataset-1"], folds["bandai-dataset-2"]
-    assert d1["cyclic_accuracy"] > 0.86 and d1["non_cyclic_accuracy"] > 0.96
-    assert d2["cyclic_accuracy"] > 0.935 and d2["non_cyclic_accuracy"] > 0.99
+    assert d1["cyclic_accuracy"] > 0.87 and d1["non_cyclic_accuracy"] > 0.98
+    assert d2["cyclic_accuracy"] > 0.945 and d2["non_cyclic_accuracy"] > 0.99
     # a run with a flight phase is a run: dataset-2's runs other than the "elderly" ones
     runs = ev.subset(lambda c: c["truth"] == "run" and "dataset-2" in c["file"] and "elderly" not in c["file"])
     assert runs.recall("run") > 0.97
@@ -90,7 +90,7 @@ def test_leave_clips_out_meets_the_issue_bounds(fox_design, data_root):
     """The issue's measure: every labelled real clip (201 held out by the spec and the spec's own
     11) dealt into 10 folds by class; each fold tested on a classifier trained on the spec's
     training set and the other folds' clips, with the design's settings. Measured (``classify-eval
-    examples/fox.toml --protocol clips``): cyclic 0.979, non-cyclic 0.995; the issue asks 0.95 and
+    examples/fox.toml --protocol clips``): cyclic 0.982, non-cyclic 0.995; the issue asks 0.95 and
     0.90."""
     assert CLIP_FOLDS == 10
     ev = leave_clips_out(fox_design, data_root=data_root)
@@ -102,9 +102,9 @@ def test_leave_clips_out_meets_the_issue_bounds(fox_design, data_root):
     assert len({c["file"] for c in ev.clips}) == 212
     assert ev.confusion.sum() == 3455  # every non-overlapping unit of every clip
     # the issue's bounds, with the measured numbers less a margin
-    assert ev.cyclic_accuracy() >= 0.965 and ev.recall(NON_CYCLIC) >= 0.985
-    assert ev.recall("walk") >= 0.96 and ev.recall("run") >= 0.96
-    assert min(f["cyclic_accuracy"] for f in folds.values()) >= 0.9
+    assert ev.cyclic_accuracy() >= 0.97 and ev.recall(NON_CYCLIC) >= 0.985
+    assert ev.recall("walk") >= 0.97 and ev.recall("run") >= 0.97
+    assert min(f["cyclic_accuracy"] for f in folds.values()) >= 0.92
     # the new-take protocol sees the style of a clip in its other take: the hesitant walk that no
     # other subject shows (0 of 48 units in leave-one-subject-out) is a walk here
     (hesitant,) = [c for c in ev.clips if c["file"].endswith("dataset-1_walk_not-confident_001.bvh")]

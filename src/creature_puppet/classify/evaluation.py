@@ -21,15 +21,16 @@ Three protocols measure the classifier on the shared data:
 
 Measured on the Fox spec (``creature-puppet classify-eval examples/fox.toml``; units of the cyclic
 clips labelled with their motion / units of the non-cyclic clips labelled ``non_cyclic``):
-spec 0.857 / 0.998 (201 clips), clip folds 0.979 / 0.995 (212 clips), leave one subject out
-0.914 / 0.985 (212 clips, six folds). The subject folds miss what no other subject shows: most
-of their 153 missed cyclic units are in a few clips: Bandai dataset-2's "elderly" runs, grounded
-and at walking speed, a walk's motion (37 units labelled walk), dataset-1's hesitant
-"not-confident" walk at 0.45 m/s (46 of its 48 units labelled non_cyclic) and its bouncy
-"musical" and "happy" walks (partly labelled run); in the clip folds, where the other take of
-each style is trained on, the hesitant walk is recognised 44 of 48. Runs with a flight phase are
-recognised 0.976 by the subject folds; their misses are whole stretches of a clip, so smoothing
-the labels over the last 3 units would gain little (0.921).
+spec 0.853 / 0.999 (201 clips), clip folds 0.982 / 0.995 (212 clips), leave one subject out
+0.921 / 0.998 (212 clips, six folds). The subject folds miss what no other subject shows: most
+of their 141 missed cyclic units are in a few clips of acted styles: dataset-1's hesitant
+"not-confident" walk at 0.47 m/s, hands held at the chest (39 of its 48 units labelled
+non_cyclic, 5 run) and its other take, hunched (12 of 17 labelled run), Bandai dataset-2's
+"elderly" runs, grounded and at walking speed, a walk's motion (30 units labelled walk), and
+dataset-1's bouncy "musical" and "happy" walks (partly labelled run). In the clip folds, where
+the other take of each style is trained on, the hesitant walk is recognised. The misses are
+whole stretches of a clip, not scattered units: smoothing the labels over a few units would not
+recover them.
 """
 
 from __future__ import annotations

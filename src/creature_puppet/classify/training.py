@@ -8,9 +8,12 @@ Training windows
   standing unit labelled "walk" teaches the classifier that standing is walking (measured: with
   those windows kept, the standing starts and ends of gesture clips were labelled walk).
   Augmented (``augment``) by the left-right mirror of each window (a walk that leads with the
-  other foot is still a walk), by the clip replayed at other cadences (``cadences``: 0.85x and
-  1.2x) and by its motion about the mean posture scaled to shorter steps (``amplitudes``: 0.7x):
-  a designer records one cadence and stride, performers walk at theirs.
+  other foot is still a walk), by the clip replayed at other cadences (``cadences``: 0.7x, 0.85x
+  and 1.2x) and by its motion about the mean posture scaled to shorter steps (``amplitudes``:
+  0.7x): a designer records one cadence and stride, performers walk at theirs. (Measured on the
+  Fox spec, cyclic / non-cyclic units: adding the 0.7x replay took leave-one-subject-out from
+  0.914 / 0.985 to 0.921 / 0.998 and the clip folds from 0.979 / 0.995 to 0.982 / 0.995; the
+  spec-only protocol 0.857 / 0.998 -> 0.853 / 0.999.)
   Optionally (``arm_ratio`` > 0) cyclic windows also get the arms of background windows
   (:func:`transplant_arms`), so that walking while waving stays "walk" as SPEC section 4 wants.
   Off by default: measured on the Fox spec's held-out clips it trades gestures for walks
@@ -240,7 +243,7 @@ def build_training_set(
     noise_kinds: Sequence[str] = NOISE_KINDS,
     offset_m: float = 0.15,
     augment: bool = True,
-    cadences: Sequence[float] = (0.85, 1.2),
+    cadences: Sequence[float] = (0.7, 0.85, 1.2),
     amplitudes: Sequence[float] = (0.7,),
     arm_ratio: float = 0.0,
     min_activity: float = 0.5,
@@ -260,7 +263,7 @@ def build_training_set(
     noise_kinds : the kinds drawn from, uniformly (see :data:`NOISE_KINDS`).
     offset_m : spread of the ``offset`` noise at the reference height, metres.
     augment : add the mirrored windows and the ``cadences`` replays of the cyclic clips.
-    cadences : playback-speed factors of the cadence replays (> 1 faster).
+    cadences : playback-speed factors of the cadence replays (> 1 faster, < 1 slower).
     amplitudes : factors of the stride replays (:func:`scaled_amplitude`).
     arm_ratio : cyclic windows given the arms of a background window (:func:`transplant_arms`),
         per cyclic window, keeping the cyclic label; donors come from the same fold.
