@@ -1,7 +1,8 @@
 """Speed targets of the issues, measured with pytest-benchmark on the real Fox spec.
 
 Targets: the pose-mapping design under 10 s; classifier + motion graph design under 20 s;
-a runtime tick (everything but drawing) median under 0.5 ms and p99 under 2 ms; model under 5 MB.
+a runtime tick (everything but drawing) median under 0.5 ms and p99 under 2 ms; model under 5 MB;
+the largest shared BVH clip (CMU, 4.1 MB) read in under 2 s.
 """
 
 from pathlib import Path
@@ -13,6 +14,7 @@ from creature_puppet.classify.training import design_classifier
 from creature_puppet.config import load_spec
 from creature_puppet.graph.motion_graph import build_motion_graph
 from creature_puppet.io.assets import load_design_data
+from creature_puppet.io.bvh import read_bvh
 from creature_puppet.io.performer import read_performer
 from creature_puppet.mapping.design import design_pose_mapping
 from creature_puppet.model import save_model
@@ -66,3 +68,9 @@ def test_model_size(tmp_path, model):
     path = tmp_path / "fox.puppet"
     save_model(path, model)
     assert path.stat().st_size < 5e6
+
+
+def test_read_largest_bvh(benchmark, data_root):
+    big = benchmark.pedantic(read_bvh, args=(data_root / "human/cmu/cmu_01_01_forward_jumps_turn_around.bvh",), rounds=5, iterations=1)
+    assert big.values.shape == (1376, 303)
+    assert benchmark.stats.stats.max < 2.0

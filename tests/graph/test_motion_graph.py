@@ -245,12 +245,6 @@ def test_walking_by_the_rule_switches_motion(built, name):
                 v = w
 
 
-def test_fox_build_time(built):
-    design, graph, report, seconds = built["fox"]
-    print(f"fox motion graph: {graph.n_vertices} vertices, {graph.n_edges} edges, built in {seconds * 1000:.1f} ms")
-    assert seconds < 2.0  # issue target: classifier + graph design within 20 s together
-
-
 # --- the data model -------------------------------------------------------------------------
 
 

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import json
 import os
-import time
 from pathlib import Path
 
 import numpy as np
@@ -577,14 +576,11 @@ def test_writer_bakes_uniform_scale(tmp_path: Path) -> None:
         write_bvh(out, skel_bad, anim)
 
 
-def test_parse_from_string_and_timing(data_root: Path) -> None:
+def test_parse_from_string_and_the_largest_clip(data_root: Path) -> None:
     b = parse_bvh(CHAIN.read_text(), path="chain-in-memory")
     assert b.path == "chain-in-memory" and b.n_frames == 4
-    t0 = time.perf_counter()
-    big = read_bvh(data_root / CMU_LARGE)
-    elapsed = time.perf_counter() - t0
+    big = read_bvh(data_root / CMU_LARGE)  # its read time: benchmarks/test_bench.py
     assert big.values.shape == (1376, 303)
-    assert elapsed < 2.0  # ~60 ms measured on the 2-core dev machine
 
 
 def test_manifest_measured_hip_heights_agree(manifest, performers) -> None:
