@@ -534,9 +534,9 @@ def leave_clips_out(
     each fold is tested on a classifier trained on the spec's clips and every labelled clip of
     the other folds. No clip, and no copy made from it, is ever on both sides. With
     ``n_folds=0`` each clip is its own fold: leave one clip out, one fit per clip (212 for the
-    Fox spec, about half an hour here); the default 10 folds hold out a tenth of the clips at a
-    time, so each test clip is classified with less training data than leave-one-clip-out
-    would give it (a stricter measure, at a twentieth of the cost).
+    Fox spec, over an hour and a half here); the default 10 folds hold out a tenth of the clips
+    at a time, so each test clip is classified with less training data than leave-one-clip-out
+    would give it (a stricter measure, at a twentieth of the cost: 3 minutes).
 
     Unlike :func:`leave_one_subject_out`, the other clips of a held-out clip's performer (and,
     for Bandai-Namco, of its acted style) are usually trained on: this measures a new take of
