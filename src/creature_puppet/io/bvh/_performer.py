@@ -1,0 +1,155 @@
+"""Reduction of a BVH file to the performer's 15 joints: :class:`PerformerPlan`,
+:func:`plan_performer`, :func:`bvh_to_performer`."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Literal, overload
+
+import numpy as np
+
+from ...core.conventions import PERFORMER_JOINTS
+from ...core.errors import InputError
+from ...core.motion import PerformerMotion
+from ...core.skeleton import forward_kinematics
+from ..jointmap import JointMap, detect_joint_map, get_joint_map
+from ._file import BvhFile
+from ._parse import read_bvh
+from ._units import BvhConversion
+
+
+@dataclass(frozen=True, eq=False)
+class PerformerPlan:
+    """How a BVH file reduces to the 15 performer joints (what :func:`bvh_to_performer` does).
+
+    Attributes
+    ----------
+    joint_map : JointMap — the map used.
+    joints : dict of str -> str — performer joint -> BVH joint name, in PERFORMER_JOINTS order.
+    indices : ndarray of shape (15,), int64 — BVH joint index of each performer joint.
+    conversion : BvhConversion — units and up axis.
+    description : str — human-readable account of the choices (several lines).
+    """
+
+    joint_map: JointMap
+    joints: dict[str, str]
+    indices: np.ndarray
+    conversion: BvhConversion
+    description: str
+
+    def report(self) -> dict:
+        """The choices as a JSON-ready dict: ``joint_map`` (name), ``joints`` (performer joint ->
+        BVH joint), ``units``, ``scale`` (metres per file unit), ``up`` (the file's up axis) and
+        ``description``."""
+        return {
+            "joint_map": self.joint_map.name,
+            "joints": dict(self.joints),
+            "units": self.conversion.unit,
+            "scale": self.conversion.scale,
+            "up": self.conversion.up,
+            "description": self.description,
+        }
+
+    def apply(self, bvh: BvhFile) -> PerformerMotion:
+        """The 15-joint world positions of ``bvh`` (metres, Y up, grounded)."""
+        lr, lt = bvh.local_transforms()
+        pos = forward_kinematics(bvh.parents, lr, lt)[1][:, self.indices]
+        pos = self.conversion.apply_to_points(pos)
+        if pos.shape[0] == 0:
+            raise InputError("the file has no motion rows", bvh.path)
+        return PerformerMotion(positions=pos, fps=bvh.fps, name=bvh.name).grounded()
+
+
+def _as_bvh(source: BvhFile | str | os.PathLike) -> BvhFile:
+    return source if isinstance(source, BvhFile) else read_bvh(source)
+
+
+def plan_performer(
+    source: BvhFile | str | os.PathLike,
+    *,
+    joint_map: JointMap | Mapping | str | os.PathLike | None = None,
+    scale: float | None = None,
+    up: str | None = None,
+) -> PerformerPlan:
+    """Choose the joint map, units and up axis that reduce a BVH file to the performer.
+
+    Parameters
+    ----------
+    source : BvhFile or path
+    joint_map : JointMap, mapping, built-in name or .toml/.json path, optional
+        Default: :func:`~creature_puppet.io.jointmap.detect_joint_map` on the first frame.
+    scale, up : see :meth:`BvhFile.conversion`.
+    """
+    bvh = _as_bvh(source)
+    try:
+        if joint_map is None:
+            ref = bvh.global_positions(slice(0, 1))[0] if bvh.n_frames else bvh.rest_positions()
+            jm, jm_text = detect_joint_map(bvh.names, bvh.parents, ref)
+        else:
+            jm = get_joint_map(joint_map)
+            jm_text = f"joint map {jm.name!r}" + (f" from {jm.source}" if jm.source else "")
+        joints = jm.resolve(bvh.names)
+    except InputError as err:
+        if err.path is not None:
+            raise
+        raise InputError(err.message, bvh.path) from None
+    conv = bvh.conversion(scale=scale, up=up, joint_map=jm)
+    idx = np.array([bvh.names.index(joints[k]) for k in PERFORMER_JOINTS], dtype=np.int64)
+    text = f"{bvh.path}: {bvh.n_joints} joints, {bvh.n_frames} frames at {bvh.fps:.5g} fps\n{jm_text}\n{conv.description}"
+    if joint_map is not None:
+        text += "\n" + ", ".join(f"{k}={joints[k]}" for k in PERFORMER_JOINTS)
+    return PerformerPlan(joint_map=jm, joints=joints, indices=idx, conversion=conv, description=text)
+
+
+@overload
+def bvh_to_performer(
+    source: BvhFile | str | os.PathLike,
+    *,
+    joint_map: JointMap | Mapping | str | os.PathLike | None = ...,
+    scale: float | None = ...,
+    up: str | None = ...,
+    return_report: Literal[False] = ...,
+) -> PerformerMotion: ...
+
+
+@overload
+def bvh_to_performer(
+    source: BvhFile | str | os.PathLike,
+    *,
+    joint_map: JointMap | Mapping | str | os.PathLike | None = ...,
+    scale: float | None = ...,
+    up: str | None = ...,
+    return_report: Literal[True],
+) -> tuple[PerformerMotion, dict]: ...
+
+
+def bvh_to_performer(
+    source: BvhFile | str | os.PathLike,
+    *,
+    joint_map: JointMap | Mapping | str | os.PathLike | None = None,
+    scale: float | None = None,
+    up: str | None = None,
+    return_report: bool = False,
+) -> PerformerMotion | tuple[PerformerMotion, dict]:
+    """A BVH file as the performer's 15 joints.
+
+    Parameters
+    ----------
+    source : BvhFile or path
+    joint_map, scale, up : see :func:`plan_performer`.
+    return_report : bool
+        Also return :meth:`PerformerPlan.report` (what was chosen, for the command line).
+
+    Returns
+    -------
+    PerformerMotion
+        positions of shape (n_frames, 15, 3): world positions in metres, Y up, grounded
+        (:meth:`PerformerMotion.grounded`); fps and name from the file.
+    report : dict, only with ``return_report=True``
+    """
+    bvh = _as_bvh(source)
+    plan = plan_performer(bvh, joint_map=joint_map, scale=scale, up=up)
+    motion = plan.apply(bvh)
+    return (motion, plan.report()) if return_report else motion
