@@ -32,10 +32,22 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..core import quat
-from ..core.character import Character, SkinnedMesh
+from ..core.character import Character
 from ..core.conventions import DEFAULT_FPS
 from ..core.motion import SkeletalAnimation
-from ..core.skeleton import Skeleton, global_matrices
+from ._creature_rig import (
+    _FORWARD,
+    _LEG_PARTS,
+    _LEGS,
+    FOOT_CONTACT_HEIGHT_M,
+    _build_rig,
+    _frame_rotation,
+    _leg_ik,
+    _normalize,
+    _paw_direction,
+    _Rig,
+)
+from ._creature_skin import _build_mesh
 
 __all__ = [
     "CREATURE_NAME",
@@ -48,15 +60,10 @@ __all__ = [
 
 #: Name of the demo character.
 CREATURE_NAME: str = "demo_creature"
-#: Height (metres) of a planted foot (paw) joint above the ground: the paw's radius, so the skin
-#: touches y = 0.
-FOOT_CONTACT_HEIGHT_M: float = 0.025
 #: Footfall labels in the order of :attr:`GaitFacts.feet`: left hind, left fore, right hind, right fore.
 FOOTFALL_LABELS: tuple[str, ...] = ("LH", "LF", "RH", "RF")
 
 _LEG_OF_LABEL = {"LH": "hind_left", "LF": "front_left", "RH": "hind_right", "RF": "front_right"}
-_LEG_PARTS = ("upper", "lower", "ankle", "foot")
-_FORWARD = np.array([0.0, 0.0, 1.0])
 _HINGE_REST = np.array([1.0, 0.0, 0.0])
 #: Seconds per segment of the range-of-motion animation (one axis of one joint group).
 _ROM_SEGMENT_S = 0.4
@@ -127,158 +134,6 @@ class _GaitDesign:
 _WALK = _GaitDesign("walk", 1.2, 0.7, (0.0, 0.25, 0.5, 0.75), 0.6, 0.06, 0.07)
 _GALLOP = _GaitDesign("gallop", 0.6, 0.35, (0.0, 0.6, 0.1, 0.5), 1.2, 0.10, 0.12)
 _GAITS = (_WALK, _GALLOP)
-
-# ---------------------------------------------------------------------------------------------
-# skeleton
-
-# name, parent, rest world position (metres)
-_BODY: tuple[tuple[str, str | None, tuple[float, float, float]], ...] = (
-    ("root", None, (0.0, 0.52, -0.26)),
-    ("spine_1", "root", (0.0, 0.535, -0.11)),
-    ("spine_2", "spine_1", (0.0, 0.54, 0.04)),
-    ("spine_3", "spine_2", (0.0, 0.53, 0.19)),
-    ("neck_1", "spine_3", (0.0, 0.58, 0.29)),
-    ("neck_2", "neck_1", (0.0, 0.66, 0.35)),
-    ("head", "neck_2", (0.0, 0.73, 0.40)),
-    ("tail_1", "root", (0.0, 0.55, -0.36)),
-    ("tail_2", "tail_1", (0.0, 0.53, -0.48)),
-    ("tail_3", "tail_2", (0.0, 0.50, -0.60)),
-    ("tail_4", "tail_3", (0.0, 0.46, -0.71)),
-)
-
-
-@dataclass(frozen=True)
-class _LegSpec:
-    label: str  # LH, LF, RH, RF
-    name: str  # e.g. "hind_left"
-    parent: str  # body joint the upper joint hangs from
-    attach: tuple[float, float, float]  # upper joint offset from the parent's rest position
-    lengths: tuple[float, float, float]  # upper->lower, lower->ankle, ankle->foot
-    alpha_stance: float  # tilt (radians) of the ankle segment from vertical; ankle behind foot if > 0
-    alpha_swing: float  # added tilt at mid-swing
-    curl_swing: float  # paw pitch (toes down) at mid-swing
-    knee_forward: bool  # hind knee points forward, front elbow backward
-
-    def joint(self, part: str) -> str:
-        return f"leg_{self.name}_{part}"
-
-
-def _leg_specs() -> tuple[_LegSpec, ...]:
-    out = []
-    for side, sx in (("left", 1.0), ("right", -1.0)):  # the creature's left is +X (it faces +Z)
-        out.append(
-            _LegSpec(
-                label="LF" if side == "left" else "RF",
-                name=f"front_{side}",
-                parent="spine_3",
-                attach=(0.075 * sx, -0.09, 0.03),
-                lengths=(0.16, 0.30, 0.08),
-                alpha_stance=0.2,
-                alpha_swing=-1.3,
-                curl_swing=1.2,
-                knee_forward=False,
-            )
-        )
-    for side, sx in (("left", 1.0), ("right", -1.0)):
-        out.append(
-            _LegSpec(
-                label="LH" if side == "left" else "RH",
-                name=f"hind_{side}",
-                parent="root",
-                attach=(0.075 * sx, -0.05, 0.0),
-                lengths=(0.23, 0.23, 0.12),
-                alpha_stance=0.35,
-                alpha_swing=0.3,
-                curl_swing=0.6,
-                knee_forward=True,
-            )
-        )
-    return tuple(out)
-
-
-_LEGS = _leg_specs()
-
-
-def _normalize(v: np.ndarray) -> np.ndarray:
-    return v / np.linalg.norm(v, axis=-1, keepdims=True)
-
-
-def _leg_ik(
-    spec: _LegSpec, hip: np.ndarray, foot: np.ndarray, alpha: np.ndarray
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Knee and ankle positions (..., 3) and the leg-plane normal (..., 3) that put the foot joint
-    at ``foot`` with the ankle segment tilted by ``alpha`` (...,) in the plane of hip, foot and +Z."""
-    l1, l2, l3 = spec.lengths
-    n = _normalize(np.cross(_FORWARD, foot - hip))
-    up = np.cross(_FORWARD, n)
-    m = np.cos(alpha)[..., None] * up - np.sin(alpha)[..., None] * _FORWARD
-    ankle = foot + l3 * m
-    a = ankle - hip
-    dist = np.linalg.norm(a, axis=-1, keepdims=True)
-    reach = (dist / (l1 + l2)).max()
-    if reach > 0.97 or dist.min() < abs(l1 - l2) + 1e-3:
-        raise AssertionError(f"leg {spec.name}: foot path out of reach ({reach:.3f} of full extension)")
-    a_hat = a / dist
-    bend = np.cross(a_hat, n) if spec.knee_forward else np.cross(n, a_hat)
-    x = (l1 * l1 - l2 * l2 + dist * dist) / (2.0 * dist)
-    y = np.sqrt(np.maximum(l1 * l1 - x * x, 0.0))
-    knee = hip + x * a_hat + y * bend
-    return knee, ankle, n
-
-
-def _frame_rotation(d: np.ndarray, n: np.ndarray, d0: np.ndarray, n0: np.ndarray) -> np.ndarray:
-    """World rotation (..., 4) taking the rest bone direction ``d0`` to ``d`` and the rest hinge
-    axis ``n0`` to ``n`` (both pairs orthogonal)."""
-    n = _normalize(n)
-    d = _normalize(d - np.sum(d * n, axis=-1, keepdims=True) * n)
-    m = np.stack([d, n, np.cross(d, n)], axis=-1)
-    m0 = np.stack([d0, n0, np.cross(d0, n0)], axis=-1)
-    return quat.from_matrix(m @ np.swapaxes(m0, -1, -2))
-
-
-def _paw_direction(n: np.ndarray, curl: np.ndarray) -> np.ndarray:
-    """Toe direction: +Z pitched toes-down by ``curl`` about the leg-plane normal ``n``."""
-    up = np.cross(_FORWARD, n)
-    return np.cos(curl)[..., None] * _FORWARD - np.sin(curl)[..., None] * up
-
-
-@dataclass(frozen=True)
-class _Rig:
-    skeleton: Skeleton
-    rest_world: np.ndarray  # (n_joints, 3)
-    rest_feet: dict[str, np.ndarray]  # label -> rest foot joint position (3,)
-
-
-def _build_rig() -> _Rig:
-    names: list[str] = []
-    parents: list[int] = []
-    world: list[np.ndarray] = []
-    for name, parent, pos in _BODY:
-        names.append(name)
-        parents.append(-1 if parent is None else names.index(parent))
-        world.append(np.array(pos, dtype=float))
-    rest_feet = {}
-    for spec in _LEGS:
-        hip = world[names.index(spec.parent)] + np.array(spec.attach)
-        # the foot sits where the ankle is straight under the hip at rest
-        foot = np.array([hip[0], FOOT_CONTACT_HEIGHT_M, hip[2] + spec.lengths[2] * np.sin(spec.alpha_stance)])
-        knee, ankle, _ = _leg_ik(spec, hip, foot, np.array(spec.alpha_stance))
-        rest_feet[spec.label] = foot
-        for part, pos in zip(_LEG_PARTS, (hip, knee, ankle, foot), strict=True):
-            names.append(spec.joint(part))
-            parents.append(names.index(spec.parent) if part == "upper" else len(names) - 2)
-            world.append(pos)
-    world_arr = np.array(world)
-    par = np.array(parents, dtype=np.int64)
-    local = world_arr.copy()
-    local[par >= 0] -= world_arr[par[par >= 0]]
-    skeleton = Skeleton(
-        names=tuple(names),
-        parents=par,
-        rest_translations=local,
-        rest_rotations=quat.identity((len(names),)),
-    )
-    return _Rig(skeleton=skeleton, rest_world=world_arr, rest_feet=rest_feet)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -501,143 +356,6 @@ def _range_of_motion(rig: _Rig, gaits: list[SkeletalAnimation], fps: float) -> S
     rot = np.concatenate(rot_frames + [quat.identity((1, sk.n_joints))])
     trans = np.concatenate(trans_frames + [rest_t[None]])
     return SkeletalAnimation(name="range_of_motion", fps=fps, local_rotations=rot, local_translations=trans)
-
-
-# ---------------------------------------------------------------------------------------------
-# skin
-
-# owner joint, end (a joint name, or an offset from the owner's rest position), start and end radius
-_BONES: tuple[tuple[str, str | tuple[float, float, float], float, float], ...] = (
-    ("root", "spine_1", 0.11, 0.115),
-    ("spine_1", "spine_2", 0.115, 0.12),
-    ("spine_2", "spine_3", 0.12, 0.115),
-    ("spine_3", "neck_1", 0.115, 0.08),
-    ("neck_1", "neck_2", 0.075, 0.065),
-    ("neck_2", "head", 0.065, 0.07),
-    ("head", (0.0, -0.03, 0.17), 0.075, 0.03),
-    ("tail_1", "tail_2", 0.045, 0.04),
-    ("tail_2", "tail_3", 0.04, 0.032),
-    ("tail_3", "tail_4", 0.032, 0.024),
-    ("tail_4", (0.0, -0.03, -0.11), 0.024, 0.012),
-    *(
-        bone
-        for s in _LEGS
-        for bone in (
-            (s.joint("upper"), s.joint("lower"), 0.055 if s.knee_forward else 0.045, 0.038),
-            (s.joint("lower"), s.joint("ankle"), 0.034, 0.027),
-            (s.joint("ankle"), s.joint("foot"), 0.025, 0.022),
-            (s.joint("foot"), (0.0, 0.0, 0.055), FOOT_CONTACT_HEIGHT_M, 0.02),
-        )
-    ),
-)
-_MESH_SIDES = 8
-_MESH_RINGS = 4
-_BLEND_ZONE = 0.35
-#: Base colour of the demo creature, linear RGBA (a fox orange).
-_BASE_COLOR = (0.75, 0.33, 0.1, 1.0)
-
-
-def _smoothstep(x: np.ndarray) -> np.ndarray:
-    x = np.clip(x, 0.0, 1.0)
-    return x * x * (3.0 - 2.0 * x)
-
-
-def _capsule(
-    start: np.ndarray, end: np.ndarray, r0: float, r1: float
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """A low-poly capsule from ``start`` to ``end``: vertices (v, 3), faces (f, 3) counter-clockwise
-    seen from outside, and each vertex's position along the bone (v,) in [0, 1]."""
-    axis = end - start
-    length = float(np.linalg.norm(axis))
-    d = axis / length
-    ref = np.array([1.0, 0.0, 0.0]) if abs(d[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    u = _normalize(np.cross(ref, d))
-    w = np.cross(d, u)
-    profile = [(-r0 * np.cos(b), r0 * np.sin(b)) for b in (np.pi / 6, np.pi / 3)]
-    profile += [(t * length, r0 + (r1 - r0) * t) for t in np.linspace(0.0, 1.0, _MESH_RINGS)]
-    profile += [(length + r1 * np.cos(b), r1 * np.sin(b)) for b in (np.pi / 3, np.pi / 6)]
-    theta = 2.0 * np.pi * np.arange(_MESH_SIDES) / _MESH_SIDES
-    ring_dirs = np.cos(theta)[:, None] * u + np.sin(theta)[:, None] * w
-    verts = [start - r0 * d]
-    along = [-r0]
-    for t, r in profile:
-        verts.extend(start + t * d + r * ring_dirs)
-        along.extend([t] * _MESH_SIDES)
-    verts.append(end + r1 * d)
-    along.append(length + r1)
-    n_rings = len(profile)
-    last = 1 + n_rings * _MESH_SIDES
-
-    def vid(i: int, j: int) -> int:
-        return 1 + i * _MESH_SIDES + (j % _MESH_SIDES)
-
-    faces = []
-    for j in range(_MESH_SIDES):
-        faces.append((0, vid(0, j + 1), vid(0, j)))
-        for i in range(n_rings - 1):
-            faces.append((vid(i, j), vid(i, j + 1), vid(i + 1, j)))
-            faces.append((vid(i, j + 1), vid(i + 1, j + 1), vid(i + 1, j)))
-        faces.append((vid(n_rings - 1, j), vid(n_rings - 1, j + 1), last))
-    s = np.clip(np.array(along) / length, 0.0, 1.0)
-    return np.array(verts), np.array(faces, dtype=np.int64), s
-
-
-def _vertex_normals(positions: np.ndarray, faces: np.ndarray) -> np.ndarray:
-    tri = positions[faces]
-    fn = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])  # area-weighted
-    vn = np.zeros_like(positions)
-    for k in range(3):
-        np.add.at(vn, faces[:, k], fn)
-    return _normalize(vn)
-
-
-def _build_mesh(rig: _Rig) -> SkinnedMesh:
-    sk = rig.skeleton
-    rw = rig.rest_world
-    owners_of_start = {}  # joint -> the bone that starts there
-    for owner, _end, _r0, _r1 in _BONES:
-        owners_of_start[owner] = sk.index(owner)
-    pos_parts, face_parts, joint_parts, weight_parts = [], [], [], []
-    offset = 0
-    for owner, end, r0, r1 in _BONES:
-        j = sk.index(owner)
-        start = rw[j]
-        if isinstance(end, str):
-            end_pos = rw[sk.index(end)]
-            nxt = owners_of_start.get(end)
-        else:
-            end_pos = start + np.array(end)
-            nxt = None
-        prv = int(sk.parents[j]) if sk.parents[j] >= 0 else None
-        verts, faces, s = _capsule(start, end_pos, r0, r1)
-        w_prev = 0.5 * (1.0 - _smoothstep(s / _BLEND_ZONE)) if prv is not None else np.zeros_like(s)
-        w_next = (
-            0.5 * _smoothstep((s - (1.0 - _BLEND_ZONE)) / _BLEND_ZONE)
-            if nxt is not None
-            else np.zeros_like(s)
-        )
-        weights = np.stack([1.0 - w_prev - w_next, w_prev, w_next, np.zeros_like(s)], axis=-1)
-        joints = np.tile(
-            np.array([j, prv if prv is not None else 0, nxt if nxt is not None else 0, 0]), (len(s), 1)
-        )
-        pos_parts.append(verts)
-        face_parts.append(faces + offset)
-        joint_parts.append(joints)
-        weight_parts.append(weights)
-        offset += len(verts)
-    positions = np.concatenate(pos_parts)
-    faces = np.concatenate(face_parts)
-    rest_m = global_matrices(sk.parents, sk.rest_rotations, sk.rest_translations, sk.rest_scales)
-    return SkinnedMesh(
-        name="body",
-        positions=positions,
-        faces=faces,
-        joints=np.concatenate(joint_parts),
-        weights=np.concatenate(weight_parts),
-        inverse_bind_matrices=np.linalg.inv(rest_m),
-        normals=_vertex_normals(positions, faces),
-        base_color=np.array(_BASE_COLOR),
-    )
 
 
 # ---------------------------------------------------------------------------------------------
