@@ -10,10 +10,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from creature_puppet.assets import load_design_data
 from creature_puppet.classify.training import design_classifier
 from creature_puppet.config import load_spec
 from creature_puppet.graph.motion_graph import build_motion_graph
-from creature_puppet.io.assets import load_design_data
 from creature_puppet.io.bvh import read_bvh
 from creature_puppet.io.performer import read_performer
 from creature_puppet.mapping.design import design_pose_mapping

@@ -10,6 +10,7 @@ import pytest
 from sklearn.datasets import make_blobs
 from sklearn.utils.estimator_checks import check_estimator
 
+from creature_puppet.assets import load_design_data, load_performer
 from creature_puppet.classify import (
     NON_CYCLIC,
     MotionClassifier,
@@ -26,7 +27,6 @@ from creature_puppet.classify import (
 )
 from creature_puppet.config import load_spec
 from creature_puppet.io.archive import read_archive, write_archive
-from creature_puppet.io.assets import load_design_data, load_performer
 
 try:
     from creature_puppet.demo import DEMO_SPEC

@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from creature_puppet.assets import load_design_data
 from creature_puppet.config import load_spec
 from creature_puppet.demo import DEMO_SPEC
 from creature_puppet.graph import (
@@ -29,7 +30,6 @@ from creature_puppet.graph import (
     unit_bounds,
 )
 from creature_puppet.io.archive import read_archive, write_archive
-from creature_puppet.io.assets import load_design_data
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 SPECS = ["fox", "wolf", "horse", "velociraptor", "demo"]

@@ -5,8 +5,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from creature_puppet.assets import load_design_data
 from creature_puppet.config import load_spec
-from creature_puppet.io.assets import load_design_data
 from creature_puppet.io.performer import read_performer
 from creature_puppet.mapping.design import design_pose_mapping, performer_features
 from creature_puppet.model import load_model, save_model

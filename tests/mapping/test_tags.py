@@ -4,9 +4,9 @@ from pathlib import Path
 
 import pytest
 
+from creature_puppet.assets import load_design_data
 from creature_puppet.config import load_spec
 from creature_puppet.demo import DEMO_SPEC
-from creature_puppet.io.assets import load_design_data
 from creature_puppet.mapping.tags import format_tags, joint_groups, suggest_tags
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"

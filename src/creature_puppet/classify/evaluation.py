@@ -43,11 +43,12 @@ from typing import Any
 
 import numpy as np
 
+from ..assets import default_data_root, load_design_data, resolve
 from ..config import PuppetSpec, load_spec
 from ..core.conventions import PERFORMER_INDEX, UP_AXIS
+from ..core.design import DesignData
 from ..core.motion import PerformerMotion
 from ..features.pose import reference_scale
-from ..io.assets import DesignData, default_data_root, load_design_data, resolve
 from .classifier import NON_CYCLIC, MotionClassifier, ovr_from_ovo
 from .training import (
     TrainingSet,

@@ -57,9 +57,9 @@ import numpy as np
 
 from ..config import Parameters
 from ..core.conventions import PERFORMER_INDEX, PERFORMER_MIRROR
+from ..core.design import DesignData
 from ..core.motion import PerformerMotion, resample_linear
 from ..features.pose import reference_scale
-from ..io.assets import DesignData
 from .classifier import NON_CYCLIC, MotionClassifier
 from .units import UnitFeatureSpec, _unit_block_features
 

@@ -1,4 +1,5 @@
-"""Core data model: conventions, quaternions, skeletons and FK, motions, characters (numpy only)."""
+"""Core data model: conventions, quaternions, skeletons and FK, motions, characters, and the
+loaded design data of a spec (numpy only)."""
 
 from . import quat
 from .character import Character, SkinnedMesh
@@ -12,6 +13,7 @@ from .conventions import (
     PERFORMER_PARENTS,
     REFERENCE_HEIGHT_M,
 )
+from .design import DesignData
 from .errors import InputError
 from .motion import (
     CharacterMotion,
@@ -34,6 +36,7 @@ __all__ = [
     "REFERENCE_HEIGHT_M",
     "Character",
     "CharacterMotion",
+    "DesignData",
     "DofTable",
     "InputError",
     "PerformerMotion",

@@ -30,10 +30,10 @@ from typing import Any
 
 import numpy as np
 
+from ..assets import DEMO_SCHEME, default_data_root, load_performer
 from ..core.conventions import PERFORMER_INDEX, PERFORMER_ROOT
 from ..core.errors import InputError
 from ..core.motion import PerformerMotion, heading_from_positions
-from ..io.assets import DEMO_SCHEME, default_data_root, load_performer
 from ..runtime.puppeteer import NON_CYCLIC
 
 __all__ = [

@@ -46,10 +46,10 @@ from typing import Any
 
 import numpy as np
 
+from ..assets import load_design_data
 from ..config import load_spec
 from ..core.conventions import LIMB_SEGMENTS, PERFORMER_INDEX
 from ..core.motion import local_from_dofs
-from ..io.assets import load_design_data
 from ..runtime.puppeteer import NON_CYCLIC, Performance, Puppeteer
 from .footfall import Footfall, body_size, footfall_pattern, pattern_errors, select_feet, stance_flags
 from .methods import METHODS, designed_frames, motion_cycle, run_method

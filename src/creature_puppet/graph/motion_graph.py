@@ -83,7 +83,7 @@ from ..config import Parameters
 from ..features.cycles import sampled_end_gap, seamless_cycle, smoothstep
 
 if TYPE_CHECKING:
-    from ..io.assets import DesignData
+    from ..core.design import DesignData
 
 __all__ = [
     "GRAPH_FORMAT_VERSION",

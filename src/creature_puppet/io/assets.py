@@ -1,24 +1,39 @@
 """Load what a puppet spec names: the character, its cyclic animations and the performer clips.
 
-Paths in a spec are relative to the data root unless absolute. ``demo:NAME`` names the
-embedded procedural assets: ``demo:creature`` (the demo character) and ``demo:LABEL`` for a
-procedural performer clip (``walk``, ``run``, ``stand``, ``raise_arm``, ``wave``, ...), with
-optional parameters ``demo:walk?seconds=6&cadence=1.1&seed=2``.
+Paths in a spec are relative to the data root unless absolute. ``demo:NAME`` names an asset
+that lives in code, not in a file: this module parses the name (``demo:LABEL?k=v&...``, the
+parameters are numbers) and asks the ``embedded=`` provider (:class:`EmbeddedAssets`) for it;
+io/ does not import :mod:`creature_puppet.demo` itself. :mod:`creature_puppet.assets` passes
+the demo assets (``demo:creature``, ``demo:walk?seconds=6&cadence=1.1&seed=2``, ...), so
+callers that accept specs with ``demo:`` names load through it.
 """
 
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass
 from pathlib import Path
+from typing import Protocol
 from urllib.parse import parse_qsl
 
 import numpy as np
 
-from ..config import CyclicPair, PuppetSpec
+from ..config import PuppetSpec
 from ..core.character import Character
+from ..core.design import DesignData
 from ..core.errors import InputError
-from ..core.motion import CharacterMotion, DofTable, PerformerMotion
+from ..core.motion import DofTable, PerformerMotion
+
+__all__ = [
+    "DEFAULT_DATA_ROOT",
+    "DEMO_PARAMETERS",
+    "DEMO_SCHEME",
+    "EmbeddedAssets",
+    "default_data_root",
+    "load_character",
+    "load_design_data",
+    "load_performer",
+    "resolve",
+]
 
 DEMO_SCHEME = "demo:"
 #: Where real data is looked for when no data root is given.
@@ -39,12 +54,32 @@ def resolve(name: str, data_root: str | Path | None) -> Path:
     return Path(data_root if data_root is not None else default_data_root()) / p
 
 
+#: The parameters a ``demo:`` name may carry (``demo:walk?seconds=6&seed=2``).
+DEMO_PARAMETERS: tuple[str, ...] = ("seconds", "cadence", "seed", "height_m", "heading")
+
+
+class EmbeddedAssets(Protocol):
+    """Where ``demo:`` names come from (:class:`creature_puppet.assets.DemoAssets`).
+
+    Both methods raise ValueError for an unknown label or parameter value; the loaders here
+    turn that into an InputError naming the spec key.
+    """
+
+    def character(self, label: str, params: dict[str, float], *, fps: float) -> Character:
+        """The character ``demo:LABEL?params``, animations sampled at ``fps``."""
+        ...
+
+    def performer(self, label: str, params: dict[str, float], *, fps: float) -> PerformerMotion:
+        """The performer clip ``demo:LABEL?params`` at ``fps``."""
+        ...
+
+
 def _demo_params(name: str, where: str) -> tuple[str, dict[str, float]]:
     body = name[len(DEMO_SCHEME):]
     label, _, query = body.partition("?")
     params: dict[str, float] = {}
     for k, v in parse_qsl(query, keep_blank_values=True):
-        if k not in ("seconds", "cadence", "seed", "height_m", "heading"):
+        if k not in DEMO_PARAMETERS:
             raise InputError(f"unknown demo parameter {k!r} in {name!r} (seconds, cadence, seed, height_m, heading)", field=where)
         try:
             params[k] = float(v)
@@ -53,15 +88,26 @@ def _demo_params(name: str, where: str) -> tuple[str, dict[str, float]]:
     return label, params
 
 
-def load_character(name: str, data_root: str | Path | None = None, *, fps: float = 30.0, where: str = "character.file") -> Character:
-    """The character a spec names (``demo:creature`` or a glTF/GLB file)."""
-    if name.startswith(DEMO_SCHEME):
-        label, _ = _demo_params(name, where)
-        if label != "creature":
-            raise InputError(f"unknown demo character {name!r} (there is demo:creature)", field=where)
-        from ..demo import demo_character
+def _embedded(name: str, embedded: EmbeddedAssets | None, where: str) -> EmbeddedAssets:
+    if embedded is None:
+        raise InputError(
+            f"{name!r} names an embedded asset; load it through creature_puppet.assets "
+            "(creature_puppet.io.assets reads files only)",
+            field=where,
+        )
+    return embedded
 
-        return demo_character(fps=fps)
+
+def load_character(name: str, data_root: str | Path | None = None, *, fps: float = 30.0, where: str = "character.file",
+                   embedded: EmbeddedAssets | None = None) -> Character:
+    """The character a spec names: ``demo:NAME`` from ``embedded``, or a glTF/GLB file."""
+    if name.startswith(DEMO_SCHEME):
+        label, params = _demo_params(name, where)
+        provider = _embedded(name, embedded, where)
+        try:
+            return provider.character(label, params, fps=fps)
+        except ValueError as e:
+            raise InputError(str(e), field=where) from None
     path = resolve(name, data_root)
     if not path.is_file():
         raise InputError(f"no such file (data root: {data_root or default_data_root()})", path, field=None)
@@ -71,19 +117,15 @@ def load_character(name: str, data_root: str | Path | None = None, *, fps: float
 
 
 def load_performer(name: str, data_root: str | Path | None = None, *, fps: float = 30.0,
-                   frames: tuple[int, int] | None = None, where: str = "performer") -> PerformerMotion:
-    """A performer clip a spec names, resampled to ``fps``; ``frames`` = [start, stop) in the
-    file's own frames, applied before resampling."""
+                   frames: tuple[int, int] | None = None, where: str = "performer",
+                   embedded: EmbeddedAssets | None = None) -> PerformerMotion:
+    """A performer clip a spec names (``demo:LABEL`` from ``embedded``, or a file), resampled
+    to ``fps``; ``frames`` = [start, stop) in the clip's own frames, applied before resampling."""
     if name.startswith(DEMO_SCHEME):
         label, params = _demo_params(name, where)
-        from ..demo import demo_performer_clip
-
-        seconds = params.pop("seconds", 6.0)
-        seed = int(params.pop("seed", 0))
-        if "heading" in params:
-            params["heading_rad"] = params.pop("heading")
+        provider = _embedded(name, embedded, where)
         try:
-            motion = demo_performer_clip(label, seconds, fps=fps, seed=seed, **params)
+            motion = provider.performer(label, params, fps=fps)
         except ValueError as e:
             raise InputError(str(e), field=where) from None
     else:
@@ -102,35 +144,12 @@ def load_performer(name: str, data_root: str | Path | None = None, *, fps: float
     return motion
 
 
-@dataclass(frozen=True, eq=False)
-class DesignData:
-    """A spec with everything it names loaded, at the spec's internal rate.
-
-    Attributes
-    ----------
-    spec : PuppetSpec
-    character : Character
-    table : DofTable — DOFs with ranges (from the range animations, plus the margin).
-    range_dofs : ndarray of shape (n_frames, n_dofs) — the character's range-of-motion data
-        (the range animations and the cyclic ones).
-    cyclic : tuple of (CyclicPair, CharacterMotion, PerformerMotion)
-    performer_range : tuple of PerformerMotion — the performer's range-of-motion clips.
-    non_cyclic : tuple of PerformerMotion — clips of the background class.
-    """
-
-    spec: PuppetSpec
-    character: Character
-    table: DofTable
-    range_dofs: np.ndarray
-    cyclic: tuple[tuple[CyclicPair, CharacterMotion, PerformerMotion], ...]
-    performer_range: tuple[PerformerMotion, ...]
-    non_cyclic: tuple[PerformerMotion, ...]
-
-
-def load_design_data(spec: PuppetSpec, data_root: str | Path | None = None) -> DesignData:
-    """Load the character and clips that ``spec`` names (errors name the spec key)."""
+def load_design_data(spec: PuppetSpec, data_root: str | Path | None = None, *,
+                     embedded: EmbeddedAssets | None = None) -> DesignData:
+    """Load the character and clips that ``spec`` names (errors name the spec key); ``demo:``
+    names come from ``embedded`` (see :mod:`creature_puppet.assets`)."""
     fps = spec.parameters.fps
-    character = load_character(spec.character, data_root, fps=fps)
+    character = load_character(spec.character, data_root, fps=fps, embedded=embedded)
     try:
         range_names = list(spec.character_range_animations) or list(character.animations)
         for c in spec.cyclic:
@@ -157,14 +176,17 @@ def load_design_data(spec: PuppetSpec, data_root: str | Path | None = None) -> D
     for k, c in enumerate(spec.cyclic):
         motion = character.motion(c.animation, table)
         for q, clip in enumerate(c.performer):
-            perf = load_performer(clip.file, data_root, fps=fps, frames=clip.frames, where=f"cyclic[{k}].performer[{q}]")
+            perf = load_performer(clip.file, data_root, fps=fps, frames=clip.frames, where=f"cyclic[{k}].performer[{q}]",
+                                  embedded=embedded)
             cyclic.append((c, motion, perf))
     perf_range = tuple(
-        load_performer(c.file, data_root, fps=fps, frames=c.frames, where=f"range_of_motion.performer[{k}]")
+        load_performer(c.file, data_root, fps=fps, frames=c.frames, where=f"range_of_motion.performer[{k}]",
+                       embedded=embedded)
         for k, c in enumerate(spec.performer_range)
     )
     non_cyclic = tuple(
-        load_performer(c.file, data_root, fps=fps, frames=c.frames, where=f"non_cyclic.performer[{k}]")
+        load_performer(c.file, data_root, fps=fps, frames=c.frames, where=f"non_cyclic.performer[{k}]",
+                       embedded=embedded)
         for k, c in enumerate(spec.non_cyclic)
     )
     if not perf_range:

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..config import Parameters
+from ..core.design import DesignData
 from ..core.motion import DofTable, PerformerMotion
 from ..core.skeleton import Skeleton
 from ..features.cycles import (
@@ -22,7 +23,6 @@ from ..features.cycles import (
     sampled_end_gap,
 )
 from ..features.pose import PoseFeatureSpec, pose_features
-from ..io.assets import DesignData
 from .feature_mapping import CyclePair, MappingInputs, PoseMapping, design_feature_mapping
 from .svr import SvrPoseMapping, design_svr_mapping
 

@@ -25,10 +25,10 @@ import numpy as np
 
 from ..core import quat
 from ..core.conventions import PERFORMER_INDEX, PERFORMER_JOINTS
+from ..core.design import DesignData
 from ..core.motion import heading_from_positions
 from ..core.skeleton import Skeleton, joint_chains
 from ..features.cycles import performer_cycle
-from ..io.assets import DesignData
 from .design import character_cycle
 
 
