@@ -297,23 +297,10 @@ def _format_evaluation(title: str, ev) -> str:
     ])
 
 
-def _plain_json(value):
-    """NaN (a fold without units of a class) as null: strict JSON."""
-    import math
-
-    if isinstance(value, float) and math.isnan(value):
-        return None
-    if isinstance(value, dict):
-        return {k: _plain_json(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_plain_json(v) for v in value]
-    return value
-
-
 def cmd_classify_eval(args: argparse.Namespace) -> int:
+    from .assets import default_data_root, load_design_data
     from .classify import evaluate_classifier, heldout_clips, leave_clips_out, leave_one_subject_out
     from .config import load_spec
-    from .io.assets import default_data_root, load_design_data
 
     data_root = Path(args.data_root) if args.data_root else default_data_root()
     if not (data_root / "MANIFEST.json").is_file():
@@ -369,7 +356,9 @@ def cmd_classify_eval(args: argparse.Namespace) -> int:
             f"windows of the other clips one every {r['window_stride']} frames; {how}; {r['total_time_s']:.0f} s)", ev)
             + "\nper fold (test group):\n" + "\n".join(fold_lines))
     if args.json:
-        print(json.dumps(_plain_json(results), indent=1))
+        from .io.files import plain_json
+
+        print(json.dumps(plain_json(results), indent=1))
     else:
         print("\n\n".join(text))
     return 0
@@ -404,8 +393,8 @@ def cmd_features(args: argparse.Namespace) -> int:
 
 # ---------------------------------------------------------------- design
 def cmd_suggest_tags(args: argparse.Namespace) -> int:
+    from .assets import load_design_data
     from .config import load_spec
-    from .io.assets import load_design_data
     from .mapping.tags import format_tags, suggest_tags
 
     spec = load_spec(args.spec)
@@ -478,9 +467,9 @@ def cmd_eval(args: argparse.Namespace) -> int:
         for f in files:
             print(f"wrote {f}", file=sys.stderr)
     if args.json:
-        from .evaluation.report import _clean
+        from .io.files import plain_json
 
-        print(json.dumps(_clean(result), indent=1, allow_nan=False))
+        print(json.dumps(plain_json(result), indent=1, allow_nan=False))
     else:
         print(format_table71(result))
     return 0

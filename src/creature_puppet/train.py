@@ -8,9 +8,10 @@ from pathlib import Path
 
 import numpy as np
 
+from .assets import load_design_data
 from .config import load_spec
 from .core.character import Character
-from .io.assets import load_design_data
+from .io.files import plain_json
 from .mapping.design import design_pose_mapping
 from .model import PuppetModel
 
@@ -85,8 +86,8 @@ def train(
             "gait_speeds": speeds,
             "feet": feet,
             "support_joints": support,
-            "classifier": _jsonable(clf_report),
-            "graph": _jsonable(graph_report),
+            "classifier": plain_json(clf_report),
+            "graph": plain_json(graph_report),
         },
         classifier=classifier,
         graph=graph,
@@ -115,16 +116,3 @@ def gait_facts(design) -> tuple[dict[str, float], dict[str, list[str]], list[str
     return speeds, feet_of, support
 
 
-def _jsonable(x):
-    """Reports as plain JSON values (numpy scalars and arrays converted)."""
-    import numpy as np
-
-    if isinstance(x, dict):
-        return {str(k): _jsonable(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_jsonable(v) for v in x]
-    if isinstance(x, np.ndarray):
-        return x.tolist()
-    if isinstance(x, np.generic):
-        return x.item()
-    return x

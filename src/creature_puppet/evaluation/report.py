@@ -5,11 +5,10 @@ and small PNG plots (``plots/``, drawn by :mod:`creature_puppet.outputs.eval_plo
 from __future__ import annotations
 
 import json
-import math
 from pathlib import Path
 from typing import Any
 
-from ..io.files import write_text_atomic
+from ..io.files import plain_json, write_text_atomic
 from .table import format_table71
 
 __all__ = ["format_report", "write_report"]
@@ -22,21 +21,6 @@ _METHOD_TEXT = {
                      "with the runtime's cross-fade; travel as the runtime",
     "hybrid": "hybrid (the thesis): the runtime as shipped",
 }
-
-
-def _clean(x: Any) -> Any:
-    if isinstance(x, dict):
-        return {str(k): _clean(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_clean(v) for v in x]
-    if isinstance(x, float) and not math.isfinite(x):
-        return None
-    if hasattr(x, "item") and not isinstance(x, (str, bytes)):
-        try:
-            return _clean(x.item())
-        except (ValueError, TypeError):
-            return str(x)
-    return x
 
 
 def _v(x: Any, nd: int = 3) -> str:
@@ -237,7 +221,7 @@ def write_report(result: dict, out_dir: str | Path, *, plots: bool = True) -> li
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     made = _plots(result, out) if plots else {}
-    write_text_atomic(out / "report.json", json.dumps(_clean(result), indent=1, allow_nan=False))
+    write_text_atomic(out / "report.json", json.dumps(plain_json(result), indent=1, allow_nan=False))
     write_text_atomic(out / "report.md", format_report(result, made))
     files = [out / "report.md", out / "report.json"]
     files += [out / rel for m in made.values() for rel in m.values()]

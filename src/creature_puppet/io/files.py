@@ -1,12 +1,16 @@
-"""Writing files so that an error never leaves a half-written output."""
+"""Writing files so that an error never leaves a half-written output, and plain JSON values."""
 
 from __future__ import annotations
 
+import math
 import os
 import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from typing import Any
+
+import numpy as np
 
 
 @contextmanager
@@ -43,3 +47,24 @@ def write_text_atomic(path: str | Path, text: str) -> None:
     """Write ``text`` (UTF-8) to ``path`` atomically."""
     with atomic_write(path, "w") as f:
         f.write(text)
+
+
+def plain_json(value: Any) -> Any:
+    """``value`` made of plain JSON values, ready for ``json.dumps(..., allow_nan=False)``.
+
+    Dicts keep their order with keys as ``str``; tuples, lists and numpy arrays become lists;
+    numpy scalars become Python numbers or bools; NaN and infinities become None (strict JSON
+    has neither: a fold without units of a class, a measure that does not apply). Anything
+    else is returned as it is.
+    """
+    if isinstance(value, dict):
+        return {str(k): plain_json(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [plain_json(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return plain_json(value.tolist())
+    if isinstance(value, np.generic):
+        return plain_json(value.item())
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
