@@ -1,0 +1,23 @@
+"""Files in and out, converted to the package conventions once, here (metres, radians, Y up,
+quaternions wxyz).
+
+What lives here:
+
+* :mod:`~creature_puppet.io.bvh` — BVH read/write, units and up axis, reduction to the
+  15-joint performer and back (``read_bvh``, ``write_bvh``, ``bvh_to_performer``, ...).
+* :mod:`~creature_puppet.io.gltf` — glTF 2.0 characters (``read_gltf``, ``gltf_summary``,
+  ``write_glb``).
+* :mod:`~creature_puppet.io.jointmap` — which source joint stands for each performer joint.
+* :mod:`~creature_puppet.io.performer` — performer clips as JSON, CSV, Kinect v1 CSV or BVH.
+* :mod:`~creature_puppet.io.archive` — the model container (JSON + npz in a zip, no pickle).
+* :mod:`~creature_puppet.io.assets` — what a puppet spec names, loaded from the data root
+  (``load_design_data``, ``resolve``, ``default_data_root``); ``demo:`` names need an
+  embedded-asset provider, which :mod:`creature_puppet.assets` passes.
+* :mod:`~creature_puppet.io.files` — atomic writes and ``plain_json``.
+
+Imports: :mod:`creature_puppet.core`, numpy, the standard library, pygltflib (only when
+writing glTF) and the package version; the spec types of :mod:`creature_puppet.config` for
+annotations only. Nothing above (features, mapping, classify, graph, runtime, outputs, demo)
+is imported here: modules that compose io with those live above it
+(:mod:`creature_puppet.assets`).
+"""

@@ -12,16 +12,18 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
 from urllib.parse import parse_qsl
 
 import numpy as np
 
-from ..config import PuppetSpec
 from ..core.character import Character
 from ..core.design import DesignData
 from ..core.errors import InputError
 from ..core.motion import DofTable, PerformerMotion
+
+if TYPE_CHECKING:  # io imports core only; the spec is read by attribute
+    from ..config import PuppetSpec
 
 __all__ = [
     "DEFAULT_DATA_ROOT",
