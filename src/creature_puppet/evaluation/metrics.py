@@ -14,6 +14,7 @@ import numpy as np
 
 from ..core.conventions import PERFORMER_INDEX, PERFORMER_ROOT
 from ..core.motion import heading_from_positions
+from ..core.steps import STEP_FLOOR_FRACTION, floored_step_limits
 
 __all__ = [
     "confusion_matrix",
@@ -39,7 +40,7 @@ def _as2d(dofs: np.ndarray, name: str = "dofs") -> np.ndarray:
 
 
 def designed_step_limits(cycles: Sequence[np.ndarray], span: np.ndarray, active: np.ndarray, *,
-                         floor_fraction: float = 0.25) -> tuple[np.ndarray, np.ndarray, float, float]:
+                         floor_fraction: float = STEP_FLOOR_FRACTION) -> tuple[np.ndarray, np.ndarray, float, float]:
     """The designed animations' own continuity, in range units.
 
     Parameters
@@ -49,7 +50,7 @@ def designed_step_limits(cycles: Sequence[np.ndarray], span: np.ndarray, active:
     span : ndarray of shape (n_dofs,) — DOF ranges.
     active : ndarray of shape (n_dofs,), bool.
     floor_fraction : each DOF's limit is floored at this fraction of the fastest DOF's (the
-        runtime's rule, so a DOF nearly still in the cycles may move at a moderate speed).
+        rule of :func:`creature_puppet.core.steps.floored_step_limits`).
 
     Returns
     -------
@@ -69,9 +70,9 @@ def designed_step_limits(cycles: Sequence[np.ndarray], span: np.ndarray, active:
         d = np.roll(c, -1, axis=0) - c
         step = np.maximum(step, np.abs(d).max(axis=0))
         acc = np.maximum(acc, np.abs(np.roll(d, -1, axis=0) - d).max(axis=0))
-    max_step = float(step[act].max(initial=0.0))
-    max_acc = float(acc[act].max(initial=0.0))
-    return (np.maximum(step, floor_fraction * max_step), np.maximum(acc, floor_fraction * max_acc), max_step, max_acc)
+    step_limit, max_step = floored_step_limits(step, act, fraction=floor_fraction)
+    accel_limit, max_acc = floored_step_limits(acc, act, fraction=floor_fraction)
+    return step_limit, accel_limit, max_step, max_acc
 
 
 def step_stats(dofs: np.ndarray, span: np.ndarray, active: np.ndarray) -> dict[str, float]:

@@ -80,6 +80,7 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components
 
 from ..config import Parameters
+from ..core.steps import STEP_FLOOR_FRACTION, floored_step_limits
 from ..features.cycles import sampled_end_gap, seamless_cycle, smoothstep
 
 if TYPE_CHECKING:
@@ -146,7 +147,7 @@ class GraphOptions:
     """a source unit's transition is kept when its d is at most this times the best d of its motion pair"""
     max_step_ratio: float = 1.25
     """step test: no per-frame DOF step of a synthetic vertex above this times the designed maximum"""
-    step_floor: float = 0.25
+    step_floor: float = STEP_FLOOR_FRACTION
     """the designed maximum of a DOF is floored at this fraction of the largest designed step of any DOF"""
     blend_speed: float = 2.0
     """nominal blend (or seam window) length: the frames the transition's distance takes at this
@@ -659,8 +660,10 @@ def build_motion_graph_from_cycles(
     if reference_steps is None:
         reference_steps = np.max(np.stack([np.abs(np.diff(c, axis=0)).max(axis=0) for c in cyc]), axis=0)
     ref = np.asarray(reference_steps, dtype=float) / scale
-    floor = opts.step_floor * float(ref[moving].max()) if np.any(moving) else 1.0
-    limit = np.maximum(ref, max(floor, 1e-12))
+    if np.any(moving):
+        limit = np.maximum(floored_step_limits(ref, moving, fraction=opts.step_floor)[0], 1e-12)
+    else:
+        limit = np.maximum(ref, 1.0)
     vel_w = float(opts.velocity_weight_frames) if opts.velocity_weight_frames is not None else L / 2.0
     max_blend = int(opts.max_blend_frames) if opts.max_blend_frames is not None else 2 * L
     # the designed motion's typical speed (median per-frame step norm, range units): a blend
