@@ -1,5 +1,7 @@
 """``creature-puppet bench``: design-phase time per stage, per-tick step time of the runtime on a
-real performance with a breakdown of where it goes, model file size and resident memory."""
+real performance with a breakdown by runtime stage (as each tick times its stages, see
+:attr:`~creature_puppet.runtime.puppeteer.PuppetState.stage_s`), model file size and resident
+memory."""
 
 from __future__ import annotations
 
@@ -12,7 +14,7 @@ import numpy as np
 
 from .io.performer import read_performer
 from .model import load_model, save_model
-from .runtime.puppeteer import _BLAS, Puppeteer, run_performance
+from .runtime.puppeteer import Performance, Puppeteer, run_performance
 from .train import train
 
 #: What ``bench`` measures by default: the Fox spec and a CMU walk in none of its clips.
@@ -20,45 +22,21 @@ DEFAULT_SPEC = Path("examples") / "fox.toml"
 DEFAULT_INPUT = "human/cmu/cmu_06_01_walk.bvh"
 
 
-def _breakdown(model, motion, repeats: int) -> dict[str, float]:
-    """Median microseconds per tick of each part of the tick, measured part by part on the
-    performance's own frames (each part once per tick; classification once per unit)."""
-    from .features.pose import reference_scale
-
-    pup = Puppeteer(model, performer_height_m=motion.upright_height())
-    pup._scale = reference_scale(pup.performer_height_m)
-    fps = pup.fps
-    m = motion.resample(fps) if abs(motion.fps - fps) > 1e-9 else motion
-    p = m.positions * pup._scale
-    origin = np.array([p[0, 2, 0], 0.0, p[0, 2, 2]])
-    ev = pup._evaluator
-    parts: dict[str, list[float]] = {"features": [], "mapping": [], "classify_per_unit": [], "graph_and_compose": []}
-    L = pup.L
-    with _BLAS.limit(limits=1, user_api="blas"):
-        for _ in range(repeats):
-            for k in range(2, m.n_frames):
-                t0 = time.perf_counter()
-                x = ev.frame(p[k - 2:k + 1], fps, origin=origin)
-                t1 = time.perf_counter()
-                if pup._dense_map is not None:
-                    y = pup._dense_map @ x + pup._map_b
-                    np.clip(y, pup._lower, pup._upper, out=y)
-                t2 = time.perf_counter()
-                parts["features"].append(t1 - t0)
-                parts["mapping"].append(t2 - t1)
-                if pup.classifier is not None and k >= L and k % L == 0:
-                    t3 = time.perf_counter()
-                    pup._classify(p[k - L:k])
-                    parts["classify_per_unit"].append(time.perf_counter() - t3)
-                if pup.graph is not None:
-                    t4 = time.perf_counter()
-                    pup._label_index = max(pup._label_index, 0)
-                    pup._advance_graph()
-                    pup._y_graph[:] = pup._graph_frame()
-                    pup._out[:] = pup._weight * (pup._y_graph - pup._y_map) + pup._y_map
-                    pup._move_root(m.positions[k])
-                    parts["graph_and_compose"].append(time.perf_counter() - t4)
-    return {k: round(float(np.median(v)) * 1e6, 2) for k, v in parts.items() if v}
+def _breakdown(perfs: list[Performance], recognised_every: int) -> dict[str, float]:
+    """Median microseconds per tick of each runtime stage (:attr:`Puppeteer.STAGES`), as the
+    ticks themselves timed them; the recogniser's median over the ticks that classified a unit
+    (every ``recognised_every``-th tick), as ``recognise_per_unit``."""
+    st = np.concatenate([p.stage_s for p in perfs])
+    out = {}
+    for k, name in enumerate(Puppeteer.STAGES):
+        if name == "recognise":
+            idx = np.arange(recognised_every - 1, perfs[0].n_ticks, recognised_every)
+            per_unit = np.concatenate([p.stage_s[idx, k] for p in perfs])
+            if per_unit.size:
+                out["recognise_per_unit"] = round(float(np.median(per_unit)) * 1e6, 2)
+            continue
+        out[name] = round(float(np.median(st[:, k])) * 1e6, 2)
+    return out
 
 
 def run_bench(spec: str | Path = DEFAULT_SPEC, *, input_clip: str | Path = DEFAULT_INPUT,
@@ -82,11 +60,8 @@ def run_bench(spec: str | Path = DEFAULT_SPEC, *, input_clip: str | Path = DEFAU
     if not clip.is_absolute() and not clip.is_file():
         clip = resolve(str(input_clip), data_root)
     motion = read_performer(clip)
-    steps = []
-    for _ in range(repeats):
-        perf = run_performance(model, motion)
-        steps.append(perf.step_s)
-    s = np.concatenate(steps)
+    perfs = [run_performance(model, motion) for _ in range(repeats)]
+    s = np.concatenate([p.step_s for p in perfs])
     rss_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     times = model.design.get("times", {})
     return {
@@ -97,7 +72,7 @@ def run_bench(spec: str | Path = DEFAULT_SPEC, *, input_clip: str | Path = DEFAU
         "step_ms_p99": round(float(np.percentile(s, 99)) * 1e3, 4),
         "step_ms_max": round(float(s.max()) * 1e3, 4),
         "frames_per_second": round(1.0 / float(np.mean(s)), 1),
-        "step_breakdown_us": _breakdown(model, motion, 1),
+        "step_breakdown_us": _breakdown(perfs, model.parameters.unit_frames),
         "design_s": {k.removesuffix("_s"): round(v, 3) for k, v in times.items()},
         "train_wall_s": round(train_s, 3),
         "model_bytes": int(size),

@@ -1,9 +1,11 @@
 """The trained puppet model: everything the puppetry phase needs, loadable without the training data.
 
 A model holds the character (skeleton, meshes, its cyclic animations), the DOF table, the pose
-mapping, the motion classifier and the motion graph, with the
-spec it was trained from and the design times. It is saved as a ``.puppet`` container (see
-:mod:`creature_puppet.io.archive`): JSON + npz, never a pickle.
+mapping, the motion classifier and the motion graph, the typed design facts the runtime reads
+(:class:`ModelFacts`: gait speeds, feet, support joints, DOF masks, step limits), with the spec it
+was trained from and the design report (times, diagnostics). It is saved as a ``.puppet``
+container (see :mod:`creature_puppet.io.archive`): JSON + npz, never a pickle; a file of an
+older format version is refused with an InputError naming it.
 """
 
 from __future__ import annotations
@@ -12,6 +14,8 @@ import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
+
+import numpy as np
 
 from . import __version__
 from .config import MappingWeights, Parameters
@@ -28,6 +32,72 @@ if TYPE_CHECKING:
 
 
 @dataclass(frozen=True, eq=False)
+class ModelFacts:
+    """What the design phase established about the character's cyclic motions, typed.
+
+    Attributes
+    ----------
+    motions : tuple of str — the cyclic motions, in the model's order (``PuppetModel.cyclic``).
+    gait_speeds : ndarray of shape (M,) — body speed each motion implies, character units per
+        second (see :func:`creature_puppet.train.gait_facts`).
+    feet : tuple of tuple of str, length M — the feet (joint names) of each motion.
+    support_joints : tuple of str — the joints every foot hangs from (root, pelvis).
+    dof_masks : ndarray of shape (M, n_dofs), bool — the DOFs each motion drives from the
+        graph: the active DOFs varying over its cycle by more than 2 % of their range, plus
+        every active DOF of the support joints (held still by a cycle, they must not follow the
+        performer or the planted feet would slide).
+    step_limits : ndarray of shape (n_dofs,) — each DOF's largest change per frame at the
+        internal rate in the designed cycles, DOF units, floored by the designed-step rule
+        (:func:`creature_puppet.core.steps.floored_step_limits` over the active DOFs, in range
+        units). The runtime limits each tick's change to ``max_step_factor`` times this.
+    """
+
+    motions: tuple[str, ...]
+    gait_speeds: np.ndarray
+    feet: tuple[tuple[str, ...], ...]
+    support_joints: tuple[str, ...]
+    dof_masks: np.ndarray
+    step_limits: np.ndarray
+
+    def __post_init__(self) -> None:
+        M = len(self.motions)
+        n = np.shape(self.step_limits)[0] if np.ndim(self.step_limits) == 1 else -1
+        if np.shape(self.gait_speeds) != (M,) or len(self.feet) != M or n < 0 or np.shape(self.dof_masks) != (M, n):
+            raise ValueError(f"ModelFacts: {M} motions need gait_speeds ({M},), {M} feet tuples, step_limits "
+                             f"(n_dofs,) and dof_masks ({M}, n_dofs); got {np.shape(self.gait_speeds)}, {len(self.feet)}, "
+                             f"{np.shape(self.step_limits)}, {np.shape(self.dof_masks)}")
+
+    def speed(self, motion: str) -> float:
+        """The gait speed of one cyclic motion (ValueError for a name not in :attr:`motions`)."""
+        if motion not in self.motions:
+            raise ValueError(f"motion {motion!r}: not one of the model's cyclic motions {list(self.motions)}")
+        return float(self.gait_speeds[self.motions.index(motion)])
+
+    def to_arrays(self, prefix: str = "facts/") -> tuple[dict, dict[str, np.ndarray]]:
+        """JSON metadata and named arrays for the model file."""
+        meta = {"motions": list(self.motions), "feet": [list(f) for f in self.feet],
+                "support_joints": list(self.support_joints)}
+        arrays = {prefix + "gait_speeds": np.asarray(self.gait_speeds, dtype=float),
+                  prefix + "dof_masks": np.asarray(self.dof_masks, dtype=bool),
+                  prefix + "step_limits": np.asarray(self.step_limits, dtype=float)}
+        return meta, arrays
+
+    @classmethod
+    def from_arrays(cls, meta: dict, arrays: dict[str, np.ndarray], source: str = "model",
+                    prefix: str = "facts/") -> ModelFacts:
+        """Inverse of :meth:`to_arrays`; InputError naming ``source`` for a missing part."""
+        try:
+            return cls(motions=tuple(meta["motions"]), gait_speeds=np.asarray(arrays[prefix + "gait_speeds"], float),
+                       feet=tuple(tuple(f) for f in meta["feet"]), support_joints=tuple(meta["support_joints"]),
+                       dof_masks=np.asarray(arrays[prefix + "dof_masks"], bool),
+                       step_limits=np.asarray(arrays[prefix + "step_limits"], float))
+        except KeyError as e:
+            raise InputError(f"model facts lack {e}", source, field="facts") from None
+        except ValueError as e:
+            raise InputError(str(e), source, field="facts") from None
+
+
+@dataclass(frozen=True, eq=False)
 class PuppetModel:
     """A trained model.
 
@@ -39,8 +109,10 @@ class PuppetModel:
     mapping : PoseMapping or SvrPoseMapping — performer features -> DOFs.
     parameters : Parameters — the spec's parameters.
     cyclic : dict of str -> str — cyclic motion name -> character animation name.
+    facts : ModelFacts — typed design facts the runtime reads (speeds, masks, step limits).
     spec_text : str — the spec file the model was trained from.
-    design : dict — design-phase facts and times (seconds per stage).
+    design : dict — the design report: times (seconds per stage), periods, diagnostics (plain
+        JSON, for people; code reads :attr:`facts`).
     classifier : MotionClassifier or None — cyclic motions vs ``non_cyclic``, per unit.
     graph : MotionGraph or None — the character motion graph over the cyclic animations.
     """
@@ -51,6 +123,7 @@ class PuppetModel:
     mapping: PoseMapping | SvrPoseMapping
     parameters: Parameters
     cyclic: dict[str, str]
+    facts: ModelFacts
     spec_text: str = ""
     design: dict[str, Any] = field(default_factory=dict)
     classifier: MotionClassifier | None = None
@@ -72,8 +145,10 @@ def save_model(path: str | Path, model: PuppetModel) -> None:
     char_meta, arrays = archive.character_to_arrays(model.character)
     dof_meta, dof_arrays = archive.dof_table_to_arrays(model.table)
     map_meta, map_arrays = model.mapping.to_arrays()
+    facts_meta, facts_arrays = model.facts.to_arrays()
     arrays.update(dof_arrays)
     arrays.update(map_arrays)
+    arrays.update(facts_arrays)
     extra: dict[str, Any] = {}
     for key, part in (("classifier", model.classifier), ("graph", model.graph)):
         if part is not None:
@@ -88,6 +163,7 @@ def save_model(path: str | Path, model: PuppetModel) -> None:
         "character": char_meta,
         "dofs": dof_meta,
         "mapping": map_meta,
+        "facts": facts_meta,
         "design": model.design,
         "spec_text": model.spec_text,
         **extra,
@@ -96,7 +172,8 @@ def save_model(path: str | Path, model: PuppetModel) -> None:
 
 
 def load_model(path: str | Path) -> PuppetModel:
-    """Read a ``.puppet`` file; InputError naming the file and what is wrong."""
+    """Read a ``.puppet`` file; InputError naming the file and what is wrong (one of an older
+    format version included: retrain it)."""
     meta, arrays = archive.read_archive(path)
     src = str(path)
     try:
@@ -125,6 +202,7 @@ def load_model(path: str | Path) -> PuppetModel:
             mapping=mapping,
             parameters=_parameters_from_dict(meta["parameters"]),
             cyclic=dict(meta["cyclic"]),
+            facts=ModelFacts.from_arrays(meta["facts"], arrays, src),
             spec_text=meta.get("spec_text", ""),
             design=meta.get("design", {}),
             classifier=classifier,

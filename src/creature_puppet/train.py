@@ -12,7 +12,7 @@ from .config import load_spec
 from .core.character import Character
 from .io.assets import load_design_data
 from .mapping.design import design_pose_mapping
-from .model import PuppetModel
+from .model import ModelFacts, PuppetModel
 
 
 def train(
@@ -67,6 +67,8 @@ def train(
     char = design.character
     anims = {char.animation(n).name: char.animation(n) for n in keep}
     character = Character(name=char.name, skeleton=char.skeleton, meshes=char.meshes, animations=anims)
+    cyclic = {c.name: character.animation(c.animation).name for c in spec.cyclic}
+    facts = model_facts(character, design.table, cyclic, float(spec.parameters.fps), speeds, feet, support)
     times["total_s"] = time.perf_counter() - t0
     return PuppetModel(
         name=spec.name,
@@ -74,7 +76,8 @@ def train(
         table=design.table,
         mapping=mapping,
         parameters=spec.parameters,
-        cyclic={c.name: character.animation(c.animation).name for c in spec.cyclic},
+        cyclic=cyclic,
+        facts=facts,
         spec_text=Path(spec_path).read_text(encoding="utf-8"),
         design={
             "times": times,
@@ -113,6 +116,42 @@ def gait_facts(design) -> tuple[dict[str, float], dict[str, list[str]], list[str
         all_feet.update(int(f) for f in feet)
     support = [sk.names[j] for j in support_joints(sk, np.array(sorted(all_feet)))]
     return speeds, feet_of, support
+
+
+def model_facts(character: Character, table, cyclic: dict[str, str], fps: float, speeds: dict[str, float],
+                feet: dict[str, list[str]], support: list[str]) -> ModelFacts:
+    """The typed facts of a model (:class:`~creature_puppet.model.ModelFacts`): per cyclic motion
+    (``cyclic``: motion -> animation of ``character``) its gait speed, feet and the DOFs it
+    drives from the graph, and the designed per-DOF step limits at the internal rate ``fps``.
+
+    A motion without a measured speed or feet is an error here, not a silent 0 at run time.
+    """
+    from .core.motion import dofs_from_local
+    from .core.steps import floored_step_limits
+
+    names = tuple(cyclic)
+    missing = [m for m in names if m not in speeds or m not in feet]
+    if missing:
+        raise ValueError(f"no gait facts for cyclic motions {missing}")
+    sk = character.skeleton
+    masks = np.zeros((len(names), table.n_dofs), dtype=bool)
+    span = np.maximum(table.upper - table.lower, 1e-12)
+    step = np.zeros(table.n_dofs)
+    for m, name in enumerate(names):
+        anim = character.animation(cyclic[name])
+        if abs(anim.fps - fps) > 1e-9:
+            anim = anim.resample(fps)
+        d = dofs_from_local(sk, table, anim.local_rotations, anim.local_translations)
+        masks[m] = table.active & (np.ptp(d, axis=0) > 0.02 * span)
+        if d.shape[0] > 1:
+            step = np.maximum(step, np.abs(np.diff(d, axis=0)).max(axis=0) / span)
+    support_idx = [sk.names.index(n) for n in support if n in sk.names]
+    if support_idx:
+        masks[:, table.active & np.isin(table.joints, support_idx)] = True
+    limits, _ = floored_step_limits(step, table.active)
+    return ModelFacts(motions=names, gait_speeds=np.array([float(speeds[m]) for m in names]),
+                      feet=tuple(tuple(feet[m]) for m in names), support_joints=tuple(support),
+                      dof_masks=masks, step_limits=limits * span)
 
 
 def _jsonable(x):

@@ -227,8 +227,7 @@ def _context(spec, model, data_root) -> _Context:
     tol = np.where(table.is_translation, 1e-3 * body_size(model.character), 1e-3)
     active = table.active & (table.upper - table.lower > tol)
     g = model.graph
-    pup = Puppeteer(model)
-    masks = pup._graph_masks.copy()
+    masks = model.facts.dof_masks.copy()
     designed, dmotion = designed_frames(model)
     cycles = [motion_cycle(model, m) for m in range(g.n_motions)]
     char = model.character
@@ -240,7 +239,7 @@ def _context(spec, model, data_root) -> _Context:
         st = stance_flags(body, g.fps, size=size, cyclic=True)
         footfalls.append(footfall_pattern(st, cyclic=True))
         dstance.append(st)
-        speed = float(model.design.get("gait_speeds", {}).get(g.motion_names[m], 0.0))
+        speed = model.facts.speed(g.motion_names[m])
         v = (np.roll(body, -1, axis=0) - np.roll(body, 1, axis=0)) * (0.5 * g.fps)
         v[..., 2] += speed
         sp = np.linalg.norm(v[..., [0, 2]], axis=-1)[st] / size
@@ -267,7 +266,7 @@ def _context(spec, model, data_root) -> _Context:
         designed_motion=dmotion, cycles=cycles, feet=feet, foot_names=[char.skeleton.names[f] for f in feet], size=size,
         footfalls=footfalls, designed_stance=dstance, step_limit=step_limit,
         n_negligible=int(np.count_nonzero(table.active & ~active)),
-        designed_max_step=max_step, designed_max_accel=max_acc, runtime_max_step=pup._max_step / span,
+        designed_max_step=max_step, designed_max_accel=max_acc, runtime_max_step=Puppeteer.DEFAULT_MAX_STEP_FACTOR * model.facts.step_limits / span,
         designed_skate=dskate, cmap=class_map(spec, load_manifest(data_root)), mapped=mapped,
         dof_markers=dof_markers, humanoid=_humanoid_map(char), leg_dof=leg_dof,
         skip=2 * model.parameters.unit_frames + fade,

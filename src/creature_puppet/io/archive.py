@@ -3,7 +3,7 @@ arrays), versioned, never a pickle; plus array (de)serialisation of characters.
 
 Layout of a ``.puppet`` file::
 
-    model.json   {"format": "creature-puppet/model", "version": 1, ...}
+    model.json   {"format": "creature-puppet/model", "version": 2, ...}
     arrays.npz   numpy arrays by name, loaded with allow_pickle=False
 """
 
@@ -24,7 +24,8 @@ from ..core.skeleton import Skeleton
 from .files import atomic_write
 
 MODEL_FORMAT = "creature-puppet/model"
-MODEL_VERSION = 1
+#: 2: typed model facts (``facts`` in model.json, ``facts/*`` arrays).
+MODEL_VERSION = 2
 
 
 def write_archive(path: str | Path, meta: dict[str, Any], arrays: dict[str, np.ndarray]) -> None:
@@ -57,8 +58,8 @@ def read_archive(path: str | Path) -> tuple[dict[str, Any], dict[str, np.ndarray
     if meta.get("format") != MODEL_FORMAT:
         raise InputError(f"not a creature-puppet model (format {meta.get('format')!r})", path, field="format")
     if meta.get("version") != MODEL_VERSION:
-        raise InputError(f"model version {meta.get('version')!r}; this creature-puppet reads version {MODEL_VERSION}",
-                         path, field="version")
+        raise InputError(f"model version {meta.get('version')!r}; this creature-puppet reads version {MODEL_VERSION} "
+                         "(train the model again)", path, field="version")
     try:
         with np.load(io.BytesIO(data), allow_pickle=False) as npz:
             arrays = {k: npz[k] for k in npz.files}

@@ -10,6 +10,7 @@ cyclic samples). Everything here takes and returns arrays.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 import quadprog
@@ -124,8 +125,35 @@ class PoseMapping:
 
     @property
     def used_features(self) -> np.ndarray:
-        """Sorted indices of the feature columns the mapping reads."""
+        """Sorted indices of the feature columns the mapping reads (= :attr:`columns_read`)."""
+        return self.columns_read
+
+    @cached_property
+    def columns_read(self) -> np.ndarray:
+        """Sorted indices of the feature columns the mapping reads, shape (n_columns,), int
+        (the :class:`~creature_puppet.mapping.protocol.PoseMapper` protocol)."""
         return np.unique(self.A.indices)
+
+    @cached_property
+    def _dense(self) -> np.ndarray:
+        """``A`` restricted to the columns read, dense, shape (n_dofs, n_columns): the runtime's
+        per-frame product (a small dense GEMV beats the sparse one at this size)."""
+        return np.ascontiguousarray(self.A[:, self.columns_read].toarray())
+
+    def predict_columns(self, x: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+        """Map the columns read, (n_columns,) or (n_frames, n_columns), to DOFs (n_dofs,) or
+        (n_frames, n_dofs), clamped to the ranges (the same as :meth:`predict` on the full
+        matrix, up to rounding). ``out``: a float64 (n_dofs,) buffer for one frame."""
+        D = self._dense
+        x = np.asarray(x, dtype=float)
+        if x.shape[-1] != D.shape[1] or x.ndim > 2:
+            raise ValueError(f"x: expected shape (..., {D.shape[1]}) (the columns read), got {x.shape}")
+        if x.ndim == 1:
+            out = np.dot(D, x, out=out)
+            out += self.b
+        else:
+            out = x @ D.T + self.b
+        return np.clip(out, self.lower, self.upper, out=out)
 
     @property
     def n_features(self) -> int:

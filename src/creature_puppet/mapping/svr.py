@@ -11,6 +11,7 @@ the evaluation measures.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 from sklearn.svm import SVR
@@ -44,7 +45,11 @@ class SvrDof:
 
     def predict(self, X: np.ndarray) -> np.ndarray:
         """Evaluate on features (n_frames, n_features) -> (n_frames,)."""
-        U = (X[:, self.columns] - self.offset) / self.scale
+        return self.predict_inputs(X[:, self.columns])
+
+    def predict_inputs(self, X_in: np.ndarray) -> np.ndarray:
+        """Evaluate on the columns read only, (n_frames, n_inputs) -> (n_frames,)."""
+        U = (X_in - self.offset) / self.scale
         d2 = np.sum(U * U, 1)[:, None] + np.sum(self.support**2, 1)[None, :] - 2.0 * U @ self.support.T
         return np.exp(-self.gamma * np.maximum(d2, 0.0)) @ self.dual_coef + self.intercept
 
@@ -82,6 +87,39 @@ class SvrPoseMapping:
         for i, m in self.dofs.items():
             out[:, i] = m.predict(X)
         return np.clip(out, self.lower, self.upper)
+
+    @cached_property
+    def columns_read(self) -> np.ndarray:
+        """Sorted feature columns any DOF's regressor reads, shape (n_columns,), int (the
+        :class:`~creature_puppet.mapping.protocol.PoseMapper` protocol)."""
+        if not self.dofs:
+            return np.zeros(0, dtype=np.int64)
+        return np.unique(np.concatenate([m.columns for m in self.dofs.values()])).astype(np.int64)
+
+    @cached_property
+    def _local(self) -> dict[int, np.ndarray]:
+        """Per DOF, the positions of its columns within :attr:`columns_read`."""
+        cols = self.columns_read
+        return {i: np.searchsorted(cols, m.columns) for i, m in self.dofs.items()}
+
+    def predict_columns(self, x: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+        """Map the columns read, (n_columns,) or (n_frames, n_columns), to DOFs (n_dofs,) or
+        (n_frames, n_dofs), clamped (the same values as :meth:`predict` on the full matrix).
+        ``out``: a (n_dofs,) buffer for one frame."""
+        x = np.asarray(x, dtype=float)
+        if x.shape[-1] != self.columns_read.size or x.ndim > 2:
+            raise ValueError(f"x: expected shape (..., {self.columns_read.size}) (the columns read), got {x.shape}")
+        X = x[None] if x.ndim == 1 else x
+        res = np.broadcast_to(self.mean, (X.shape[0], self.n_dofs)).copy()
+        for i, m in self.dofs.items():
+            res[:, i] = m.predict_inputs(X[:, self._local[i]])
+        np.clip(res, self.lower, self.upper, out=res)
+        if x.ndim == 2:
+            return res
+        if out is None:
+            return res[0]
+        out[:] = res[0]
+        return out
 
     def to_arrays(self, prefix: str = "mapping/") -> tuple[dict, dict[str, np.ndarray]]:
         """Metadata and named arrays for the model file."""

@@ -9,10 +9,11 @@ from pathlib import Path
 import numpy as np
 
 from ..core.character import Character
+from ..core.conventions import NON_CYCLIC
 from ..core.errors import InputError
 from ..core.motion import SkeletalAnimation, local_from_dofs
 from ..io.files import atomic_write
-from ..runtime.puppeteer import NON_CYCLIC, Performance, apply_root_motion
+from ..runtime.puppeteer import Performance, apply_root_motion
 
 
 def performance_animation(model, perf: Performance, name: str = "puppet") -> SkeletalAnimation:
@@ -44,9 +45,7 @@ def write_bvh_performance(path: str | Path, model, perf: Performance) -> None:
 def performance_report(model, perf: Performance) -> dict:
     """Per frame: recognised class, graph vertex, how many DOFs come from the graph, the step
     time; plus which DOFs each cyclic motion takes from the graph, and a summary."""
-    from ..runtime.puppeteer import Puppeteer
-
-    masks = Puppeteer(model)._graph_masks
+    masks = model.facts.dof_masks
     names = model.table.names
     by_motion = {m: [names[i] for i in np.flatnonzero(masks[k])] for k, m in enumerate(model.cyclic)}
     w = perf.from_graph

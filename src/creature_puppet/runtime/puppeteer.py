@@ -1,31 +1,53 @@
 """The puppetry phase (SPEC section 4): a performer stream in, the creature's pose out.
 
-:class:`Puppeteer` keeps a ring buffer of performer frames at the internal rate (resampling by
-timestamp, so a 120 Hz or jittery source works), classifies every completed motion unit, walks
-the motion graph toward the recognised cyclic motion (and holds still in it on ``non_cyclic``),
-maps every frame through the pose mapping, composites the two per DOF with cross-fades when a DOF
-changes source, clamps to the DOF ranges, and moves the creature's root along the performer's
-heading at the speed of the gait it is in. Per tick it does a fixed amount of vectorised numpy
-work on preallocated buffers: no Python loop over joints or DOFs, no file IO.
+:class:`Puppeteer` runs the stages of :mod:`creature_puppet.runtime.stages` on every internal
+tick: :class:`~.stages.PerformerInput` resamples the stream by timestamp to the internal rate
+(so a 120 Hz or jittery source works) into a ring buffer; the pose source maps every frame
+through the pose mapping; the recogniser classifies every completed motion unit; the
+:class:`~.stages.GraphPlayer` walks the motion graph toward the recognised cyclic motion (and
+holds still in it on ``non_cyclic``); the :class:`~.stages.Compositor` cross-fades graph and
+mapping per DOF, clamps to the DOF ranges and limits each DOF's step; :class:`~.stages.RootMotion`
+moves the creature's root along the performer's heading at the speed of the gait it is in. Per
+tick that is a fixed amount of vectorised numpy work on preallocated buffers: no Python loop over
+joints or DOFs, no file IO.
+
+Every stage is a constructor argument, so other methods are configurations, not subclasses::
+
+    Puppeteer(model)                                   # the hybrid (the thesis)
+    Puppeteer(model, recogniser=None)                  # pose-only: no recognition, no graph
+    Puppeteer(model, pose=ConstantPose(neutral),       # designed-only: the graph for every
+              graph_masks=np.broadcast_to(model.table.active, model.facts.dof_masks.shape))
+
+Consumers of every tick register with :meth:`Puppeteer.add_listener` (``on_tick``, a single
+user callback, is kept and called too).
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from time import perf_counter
+from typing import Literal
 
 import numpy as np
 from threadpoolctl import ThreadpoolController
 
-from ..classify.units import window_features
 from ..core import quat
-from ..core.conventions import N_PERFORMER_JOINTS
-from ..core.motion import heading_from_positions, local_from_dofs, upright_height
-from ..features.online import FeatureEvaluator
-from ..features.pose import reference_scale
-from ..graph.motion_graph import next_vertex, start_vertex
+from ..core.conventions import NON_CYCLIC
+from ..core.motion import local_from_dofs
+from .stages import (
+    Compositor,
+    GraphPlayer,
+    PerformerInput,
+    PoseSource,
+    PoseStage,
+    Recogniser,
+    RootMotion,
+    UnitRecogniser,
+)
 
-NON_CYCLIC = "non_cyclic"
+#: What a stage argument of :class:`Puppeteer` takes to mean "the one the model implies".
+FROM_MODEL = "model"
 _BLAS = ThreadpoolController()
 
 
@@ -45,6 +67,12 @@ class PuppetState:
     vertex : int — the current motion-graph vertex (-1 without a graph).
     from_graph : ndarray of shape (n_dofs,), float — weight of the graph source per DOF (0..1).
     step_s : float — wall time the tick took, seconds.
+    proba : ndarray of shape (n_classes,) or None — the recogniser's class probabilities for
+        ``label``'s decision, in the order of ``classes`` (None before the first decision or
+        without a recogniser).
+    classes : tuple of str — the recogniser's classes (empty without one).
+    performer : ndarray of shape (15, 3) — the performer frame at the tick time, metres.
+    stage_s : ndarray of shape (len(Puppeteer.STAGES),) — wall time of each stage this tick.
     """
 
     tick: int
@@ -56,236 +84,178 @@ class PuppetState:
     vertex: int
     from_graph: np.ndarray
     step_s: float = 0.0
+    proba: np.ndarray | None = None
+    classes: tuple[str, ...] = ()
+    performer: np.ndarray | None = None
+    stage_s: np.ndarray | None = None
 
 
 class Puppeteer:
-    """Live puppetry with a trained model.
+    """Live puppetry with a trained model: the runtime stages composed.
 
     Parameters
     ----------
     model : PuppetModel
     performer_height_m : the performer's upright head-joint height over the feet; default:
-        estimated from the leg length of the first frames (which does not depend on the pose).
+        estimated from the leg length of the first frame (which does not depend on the pose).
     fade_s : cross-fade time when a DOF changes source (graph <-> pose mapping), seconds.
     speed_halflife_s : how quickly the creature's travel speed follows its gait, seconds.
-    max_step_factor : every DOF's change per tick is limited to this many times its largest
-        change per frame in the designed cycles (floored at a quarter of the fastest DOF's, in
-        range units), so a sensor glitch or a jump in the input (a T-pose first frame) cannot
-        pop the creature; the designed motion itself is never limited.
+    heading_halflife_s : how quickly its facing follows the performer's heading, seconds.
+    max_step_factor : every DOF's change per tick is limited to this many times its designed
+        step limit (``model.facts.step_limits``: its largest change per frame in the designed
+        cycles, floored at a quarter of the fastest DOF's, in range units), so a sensor glitch or
+        a jump in the input (a T-pose first frame) cannot pop the creature; the designed motion
+        itself is never limited.
+    pose : a pose source (:class:`~.stages.PoseStage`, :class:`~.stages.ConstantPose`, ...);
+        ``"model"``: a PoseStage on the model's pose mapping.
+    recogniser : a recogniser (:class:`~.stages.Recogniser`), None for none (then the label
+        stays ``non_cyclic`` and the graph is never played); ``"model"``: a
+        :class:`~.stages.UnitRecogniser` on the model's classifier (None without one).
+    player : a :class:`~.stages.GraphPlayer` or None; ``"model"``: one on the model's graph
+        (None without one, or without a recogniser).
+    graph_masks : ndarray of shape (M, n_dofs), bool — DOFs each cyclic motion takes from the
+        graph; default ``model.facts.dof_masks``.
+    root : a :class:`~.stages.RootMotion`; default one at the model's gait speeds.
+
+    Attributes
+    ----------
+    input, pose, recogniser, player, compositor, root : the stages (public, replaceable
+        between streams; call :meth:`reset` after replacing one).
+    on_tick : callable or None — called with each tick's PuppetState (after the listeners).
     """
 
+    #: The stages in tick order, as named in :attr:`PuppetState.stage_s`.
+    STAGES: tuple[str, ...] = ("input", "pose", "recognise", "graph", "compose", "root")
+    #: The default ``max_step_factor``.
+    DEFAULT_MAX_STEP_FACTOR: float = 1.25
+
     def __init__(self, model, *, performer_height_m: float | None = None, fade_s: float = 0.2,
-                 speed_halflife_s: float = 0.25, heading_halflife_s: float = 0.15, max_step_factor: float = 1.25):
+                 speed_halflife_s: float = 0.25, heading_halflife_s: float = 0.15, max_step_factor: float = DEFAULT_MAX_STEP_FACTOR,
+                 pose: PoseSource | Literal["model"] = FROM_MODEL,
+                 recogniser: Recogniser | None | Literal["model"] = FROM_MODEL,
+                 player: GraphPlayer | None | Literal["model"] = FROM_MODEL,
+                 graph_masks: np.ndarray | None = None, root: RootMotion | None = None):
         self.model = model
         p = model.parameters
         self.fps = float(p.fps)
         self.dt = 1.0 / self.fps
         self.L = int(p.unit_frames)
-        self.table = model.table
-        n_dofs = self.table.n_dofs
-        mapping = model.mapping
-        self._dense_map = None
-        if hasattr(mapping, "A"):
-            cols = mapping.used_features
-            self._evaluator = FeatureEvaluator(cols)
-            self._dense_map = np.asarray(mapping.A[:, cols].todense())
-            self._map_b = mapping.b
-        else:  # SVR: evaluate on the columns it reads
-            cols = np.unique(np.concatenate([m.columns for m in mapping.dofs.values()])) if mapping.dofs else np.zeros(0, int)
-            self._evaluator = FeatureEvaluator(cols)
-            self._svr_cols = cols
-        self._lower = self.table.lower.copy()
-        self._upper = self.table.upper.copy()
-        self.classifier = getattr(model, "classifier", None)
-        self.graph = getattr(model, "graph", None)
+        self.table = table = model.table
+        facts = model.facts
         self.motion_names = tuple(model.cyclic)
-        self.speeds = np.array([float(model.design.get("gait_speeds", {}).get(m, 0.0)) for m in self.motion_names])
-        self._graph_masks, designed_step = self._motion_masks()
-        self._max_step = max_step_factor * designed_step
-        self._prev_out = np.zeros(n_dofs)
-        self._fade_rate = 1.0 / max(fade_s * self.fps, 1.0)
-        self._speed_k = 1.0 - 0.5 ** (self.dt / max(speed_halflife_s, 1e-6))
-        self._heading_k = 1.0 - 0.5 ** (self.dt / max(heading_halflife_s, 1e-6))
-        self.performer_height_m = performer_height_m
-        #: called with each tick's PuppetState (e.g. to record every tick of a slow source)
-        self.on_tick = None
-        # buffers
-        self._ring = np.zeros((max(self.L, 3), N_PERFORMER_JOINTS, 3))
-        self._unit = np.zeros((self.L, N_PERFORMER_JOINTS, 3))
-        self._y_map = np.zeros(n_dofs)
-        self._y_graph = np.zeros(n_dofs)
-        self._weight = np.zeros(n_dofs)
-        self._out = np.zeros(n_dofs)
-        self._root = np.zeros(3)
-        self._target = np.zeros(n_dofs)
+        if tuple(facts.motions) != self.motion_names:
+            raise ValueError(f"model facts cover motions {list(facts.motions)}, the model's are {list(self.motion_names)}")
+        self._motion_of = {m: k for k, m in enumerate(self.motion_names)}
+        if isinstance(pose, str):
+            pose = PoseStage(model.mapping, table.lower, table.upper, self.fps)
+        if isinstance(recogniser, str):
+            clf = getattr(model, "classifier", None)
+            recogniser = UnitRecogniser(clf, self.fps, self.L) if clf is not None else None
+        if isinstance(player, str):
+            g = getattr(model, "graph", None)
+            player = GraphPlayer(g) if g is not None and recogniser is not None else None
+        self.pose = pose
+        self.recogniser = recogniser
+        self.player = player
+        masks = facts.dof_masks if graph_masks is None else np.asarray(graph_masks, dtype=bool)
+        self.compositor = Compositor(masks, table.lower, table.upper, max_step_factor * facts.step_limits,
+                                     fade_s * self.fps)
+        self.root = root if root is not None else RootMotion(
+            facts.gait_speeds, self.fps, speed_halflife_s=speed_halflife_s, heading_halflife_s=heading_halflife_s)
+        capacity = max(self.L, 3, recogniser.window_frames if recogniser is not None else 0)
+        self.input = PerformerInput(self.fps, capacity, performer_height_m=performer_height_m)
+        self.classes: tuple[str, ...] = tuple(recogniser.labels) if recogniser is not None else ()
+        self.on_tick: Callable[[PuppetState], None] | None = None
+        self._listeners: list[Callable[[PuppetState], None]] = []
+        self.stage_s = np.zeros(len(self.STAGES))
+        self._state: PuppetState | None = None
         self.reset()
 
     # ------------------------------------------------------------------ setup
-    def _motion_masks(self) -> tuple[np.ndarray, np.ndarray]:
-        """(M, n_dofs) bool: the DOFs each cyclic motion drives (variation over its cycle above
-        2 % of the DOF's range) plus every active DOF of the support joints all feet hang from
-        (root, pelvis: held still by a cycle, they must not follow the performer or the planted
-        feet would slide); and (n_dofs,) the largest per-frame change of each DOF in the designed
-        cycles at the internal rate, floored at a quarter of the fastest (range units)."""
-        from ..core.motion import dofs_from_local
+    @property
+    def performer_height_m(self) -> float | None:
+        """The performer's height (given, or estimated from the first frame; None before it)."""
+        return self.input.height_m
 
-        M = len(self.motion_names)
-        masks = np.zeros((M, self.table.n_dofs), dtype=bool)
-        span = np.maximum(self.table.upper - self.table.lower, 1e-12)
-        step = np.zeros(self.table.n_dofs)
-        for m, name in enumerate(self.motion_names):
-            anim = self.model.character.animation(self.model.cyclic[name])
-            if abs(anim.fps - self.fps) > 1e-9:
-                anim = anim.resample(self.fps)
-            d = dofs_from_local(self.model.character.skeleton, self.table, anim.local_rotations, anim.local_translations)
-            masks[m] = self.table.active & (np.ptp(d, axis=0) > 0.02 * span)
-            if d.shape[0] > 1:
-                step = np.maximum(step, np.abs(np.diff(d, axis=0)).max(axis=0) / span)
-        names = self.model.character.skeleton.names
-        support = [names.index(n) for n in self.model.design.get("support_joints", []) if n in names]
-        if support:
-            masks[:, self.table.active & np.isin(self.table.joints, support)] = True
-        floor = 0.25 * float(step[self.table.active].max(initial=0.0))
-        return masks, np.maximum(step, floor) * span
+    @property
+    def state(self) -> PuppetState | None:
+        """The latest tick's state (None before the first)."""
+        return self._state
+
+    def add_listener(self, fn: Callable[[PuppetState], None]) -> None:
+        """Call ``fn`` with every tick's PuppetState (in the order added, before ``on_tick``)."""
+        self._listeners.append(fn)
+
+    def remove_listener(self, fn: Callable[[PuppetState], None]) -> None:
+        """Stop calling ``fn`` (ValueError if it was not added)."""
+        self._listeners.remove(fn)
 
     def reset(self) -> None:
-        """Forget the stream: the next frame starts a new performance."""
+        """Forget the stream: the next frame starts a new performance (every stage reset)."""
         self.tick = -1
-        self._t_prev = None
-        self._f_prev = None
-        self._t_next = 0.0
-        self._origin = None
-        self._scale = None
-        self._label = NON_CYCLIC
-        self._label_index = -1
-        self._proba = None
-        self._weight[:] = 0.0
-        self._root[:] = 0.0
-        self._yaw = None
-        self._speed = 0.0
-        if self.graph is not None:
-            self._vertex = int(start_vertex(self.graph, 0))
-        else:
-            self._vertex = -1
-        self._vframe = 0
+        self.label = NON_CYCLIC
+        self.proba: np.ndarray | None = None
+        self.motion_index = -1
+        for stage in (self.input, self.pose, self.recogniser, self.player, self.compositor, self.root):
+            if stage is not None:
+                stage.reset()
         self._state = None
 
     # ------------------------------------------------------------------ stream
     def step(self, frame: np.ndarray, t: float) -> PuppetState | None:
-        """Feed one performer frame (15, 3) taken at time ``t`` seconds (any rate, increasing).
+        """Feed one performer frame (15, 3), metres, taken at time ``t`` seconds (any rate,
+        increasing).
 
         Every internal tick whose time has been reached is processed (frames are interpolated
         to the tick times); returns the state of the latest tick, or None while none is due.
         """
-        frame = np.asarray(frame, dtype=float)
-        if frame.shape != (N_PERFORMER_JOINTS, 3):
-            raise ValueError(f"frame: expected shape ({N_PERFORMER_JOINTS}, 3), got {frame.shape}")
-        if self._t_prev is None:
-            self._t_next = t
-            self._t_prev, self._f_prev = t, frame.copy()
-            self._tick(frame, t)
-            self._t_next = t + self.dt
-            return self._state
-        if t <= self._t_prev:
-            raise ValueError(f"frame times must increase: got {t} after {self._t_prev}")
-        while self._t_next <= t + 1e-9:
-            w = (self._t_next - self._t_prev) / (t - self._t_prev)
-            self._tick(self._f_prev + (frame - self._f_prev) * w, self._t_next)
-            self._t_next += self.dt
-        self._t_prev = t
-        self._f_prev[:] = frame
+        for f, tt in self.input.ticks(frame, t):
+            self.process(f, tt)
         return self._state
 
-    # ------------------------------------------------------------------ one tick
-    def _tick(self, frame: np.ndarray, t: float) -> None:
+    def process(self, frame: np.ndarray, t: float) -> PuppetState:
+        """Run one internal tick on a frame (15, 3), metres, already at the internal rate (the
+        caller's clock: :meth:`step` does the resampling)."""
         # one BLAS thread: waking a parked thread pool costs milliseconds per call (p99 6.9 ms
         # -> 0.5 ms on the demo), far more than these small products gain from threads
         with _BLAS.limit(limits=1, user_api="blas"):
-            self._tick_body(frame, t)
-
-    def _tick_body(self, frame: np.ndarray, t: float) -> None:
-        t_start = perf_counter()
-        self.tick += 1
-        if self._scale is None:
-            h = self.performer_height_m or upright_height(frame[None])
-            self.performer_height_m = h
-            self._scale = reference_scale(h)
-        p = frame * self._scale
-        ring = self._ring
-        ring[:-1] = ring[1:]
-        ring[-1] = p
-        if self.tick == 0:
-            ring[:] = p
-            root = p[2]
-            self._origin = np.array([root[0], 0.0, root[2]])
-        # pose mapping on the last three frames
-        x = self._evaluator.frame(ring[-3:], self.fps, origin=self._origin)
-        if self._dense_map is not None:
-            np.dot(self._dense_map, x, out=self._y_map)
-            self._y_map += self._map_b
-        else:
-            self._y_map[:] = self._svr_predict(x)
-        np.clip(self._y_map, self._lower, self._upper, out=self._y_map)
-        # classification of each completed unit
-        if self.classifier is not None and (self.tick + 1) % self.L == 0:
-            self._classify(ring[-self.L:])
-        # graph walk and compositing
-        target = self._target
-        target[:] = 0.0
-        if self.graph is not None and self._label_index >= 0:
-            self._advance_graph()
-            target[self._graph_masks[self._label_index]] = 1.0
-            self._y_graph[:] = self._graph_frame()
-        step = np.clip(target - self._weight, -self._fade_rate, self._fade_rate)
-        self._weight += step
-        np.multiply(self._weight, self._y_graph - self._y_map, out=self._out)
-        self._out += self._y_map
-        np.clip(self._out, self._lower, self._upper, out=self._out)
-        if self.tick > 0:  # limit each DOF's change per tick (see max_step_factor)
-            self._out -= self._prev_out
-            np.clip(self._out, -self._max_step, self._max_step, out=self._out)
-            self._out += self._prev_out
-        self._prev_out[:] = self._out
-        self._move_root(frame)
-        self._state = PuppetState(self.tick, t, self._out, self._root, float(self._yaw), self._label, self._vertex,
-                                  self._weight, perf_counter() - t_start)
+            st = self._tick(frame, t)
+        for fn in self._listeners:
+            fn(st)
         if self.on_tick is not None:
-            self.on_tick(self._state)
+            self.on_tick(st)
+        return st
 
-    def _svr_predict(self, x: np.ndarray) -> np.ndarray:
-        full = np.zeros(self.model.mapping.n_features)
-        full[self._svr_cols] = x
-        return self.model.mapping.predict(full[None])[0]
-
-    def _classify(self, window: np.ndarray) -> None:
-        feats = window_features(window / self._scale, self.fps, height_m=self.performer_height_m,
-                                spec=self.classifier.features_)
-        label, proba = self.classifier.predict_unit(feats)
-        self._label = label
-        self._proba = proba
-        self._label_index = self.motion_names.index(label) if label in self.motion_names else -1
-
-    def _advance_graph(self) -> None:
-        g = self.graph
-        self._vframe += 1
-        if self._vframe >= g.vertex_length(self._vertex):
-            self._vertex = int(next_vertex(g, self._vertex, self._label_index))
-            self._vframe = 0
-
-    def _graph_frame(self) -> np.ndarray:
-        return self.graph.vertex_frame(self._vertex, self._vframe)
-
-    def _move_root(self, frame: np.ndarray) -> None:
-        heading = float(heading_from_positions(frame[None])[0])
-        if self._yaw is None:
-            self._yaw = heading
-        else:
-            d = (heading - self._yaw + np.pi) % (2 * np.pi) - np.pi
-            self._yaw += self._heading_k * d
-        target = self.speeds[self._label_index] if self._label_index >= 0 else 0.0
-        self._speed += self._speed_k * (target - self._speed)
-        self._root[0] += np.sin(self._yaw) * self._speed * self.dt
-        self._root[2] += np.cos(self._yaw) * self._speed * self.dt
+    def _tick(self, frame: np.ndarray, t: float) -> PuppetState:
+        times = self.stage_s
+        t0 = perf_counter()
+        self.tick += 1
+        inp = self.input
+        inp.push(frame)
+        t1 = perf_counter()
+        y_pose = self.pose.update(inp.scaled_last3, inp.origin)
+        t2 = perf_counter()
+        rec = self.recogniser
+        if rec is not None:
+            decision = rec.update(inp.window(rec.window_frames), inp.height_m)
+            if decision is not None:
+                self.label, self.proba = decision
+                self.motion_index = self._motion_of.get(self.label, -1)
+        t3 = perf_counter()
+        graph_frame = None
+        if self.player is not None and self.motion_index >= 0:
+            graph_frame = self.player.advance(self.motion_index)
+        t4 = perf_counter()
+        out = self.compositor.update(y_pose, graph_frame, self.motion_index)
+        t5 = perf_counter()
+        root = self.root
+        root.update(inp.latest, self.motion_index)
+        t6 = perf_counter()
+        times[0], times[1], times[2], times[3], times[4], times[5] = t1 - t0, t2 - t1, t3 - t2, t4 - t3, t5 - t4, t6 - t5
+        self._state = PuppetState(self.tick, t, out, root.position, float(root.yaw), self.label,
+                                  self.player.vertex if self.player is not None else -1, self.compositor.weight,
+                                  t6 - t0, self.proba, self.classes, inp.latest, times)
+        return self._state
 
     # ------------------------------------------------------------------ helpers
     def local_pose(self, state: PuppetState | None = None) -> tuple[np.ndarray, np.ndarray]:
@@ -326,6 +296,8 @@ class Performance:
     from_graph : ndarray of shape (n_ticks, n_dofs), float32 — graph-source weight per DOF.
     step_s : ndarray of shape (n_ticks,) — wall time of each tick (everything but drawing).
     performer : ndarray of shape (n_ticks, 15, 3) — the performer at the tick times.
+    stage_s : ndarray of shape (n_ticks, len(Puppeteer.STAGES)) or None — wall time of each
+        stage of each tick.
     """
 
     fps: float
@@ -337,6 +309,7 @@ class Performance:
     from_graph: np.ndarray
     step_s: np.ndarray
     performer: np.ndarray
+    stage_s: np.ndarray | None = None
 
     @property
     def n_ticks(self) -> int:
@@ -346,20 +319,24 @@ class Performance:
 
 def drive(puppeteer: Puppeteer, motion) -> Performance:
     """Stream a recorded performer motion through ``puppeteer`` frame by frame, at the motion's
-    own rate and timestamps, and collect every internal tick (any Puppeteer, subclasses too)."""
+    own rate and timestamps, and collect every internal tick (through a listener: the
+    puppeteer's ``on_tick`` and other listeners keep being called)."""
     rows: list[tuple] = []
 
     def record(st: PuppetState) -> None:
         rows.append((st.dofs.copy(), st.root_position.copy(), st.root_yaw, st.label, st.vertex,
-                     st.from_graph.astype(np.float32), st.step_s, puppeteer._ring[-1] / puppeteer._scale))
+                     st.from_graph.astype(np.float32), st.step_s, st.performer.copy(), st.stage_s.copy()))
 
-    puppeteer.on_tick = record
-    for k in range(motion.n_frames):
-        puppeteer.step(motion.positions[k], k / motion.fps)
-    dofs, pos, yaw, labels, verts, wts, dts, perf = zip(*rows, strict=True)
+    puppeteer.add_listener(record)
+    try:
+        for k in range(motion.n_frames):
+            puppeteer.step(motion.positions[k], k / motion.fps)
+    finally:
+        puppeteer.remove_listener(record)
+    dofs, pos, yaw, labels, verts, wts, dts, perf, stages = zip(*rows, strict=True)
     return Performance(fps=puppeteer.fps, dofs=np.array(dofs), root_position=np.array(pos), root_yaw=np.array(yaw),
                        labels=tuple(labels), vertices=np.array(verts), from_graph=np.array(wts),
-                       step_s=np.array(dts), performer=np.array(perf))
+                       step_s=np.array(dts), performer=np.array(perf), stage_s=np.array(stages))
 
 
 def run_performance(model, motion, *, performer_height_m: float | None = None, **kwargs) -> Performance:
