@@ -40,3 +40,36 @@ def test_designed_only_holds_a_designed_pose_when_not_cyclic(fox_model, data_roo
     # and while walking every active DOF comes from the graph
     w = run_method(fox_model, clip(data_root, "cmu/cmu_06_01_walk"), "designed_only")
     assert np.all(w.from_graph[-1][fox_model.table.active] == 1.0)
+
+
+def test_pose_only_is_the_pose_mapping_alone(fox_model, data_root):
+    from creature_puppet.features.pose import PoseFeatureSpec
+    from creature_puppet.mapping.design import performer_features
+
+    m = clip(data_root, "bandai/dataset-2_wave-both-hands_active_001").resample(fox_model.parameters.fps)
+    p = run_method(fox_model, m, "pose_only", max_step_factor=1e9)
+    offline = fox_model.mapping.predict(performer_features(m, PoseFeatureSpec(), m.fps))
+    tab = fox_model.table
+    span = np.where(tab.active, tab.upper - tab.lower, 1.0)
+    # from the third frame on (the velocities need two earlier ones) the runtime's columns are the offline ones
+    assert np.abs((p.dofs[2:] - offline[2:]) / span).max() < 1e-6  # rounding only (exp features amplify it)
+
+
+def test_the_baselines_change_the_pose_source_and_masks_not_the_recognition(fox_model, data_root):
+    from creature_puppet.evaluation import make_puppeteer
+    from creature_puppet.runtime import ConstantPose, PoseStage
+
+    m = clip(data_root, "cmu/cmu_06_01_walk")
+    h = m.upright_height()
+    hybrid, pose_only, designed = (make_puppeteer(fox_model, k, performer_height_m=h)
+                                   for k in ("hybrid", "pose_only", "designed_only"))
+    assert pose_only.recogniser is None and pose_only.player is None and isinstance(pose_only.pose, PoseStage)
+    assert isinstance(designed.pose, ConstantPose) and designed.player is not None
+    assert np.array_equal(designed.compositor.masks, np.broadcast_to(fox_model.table.active, designed.compositor.masks.shape))
+    assert np.array_equal(hybrid.compositor.masks, fox_model.facts.dof_masks)
+    a, d = run_method(fox_model, m, "hybrid"), run_method(fox_model, m, "designed_only")
+    assert a.labels == d.labels and "walk" in a.labels  # the same recogniser in both
+    # until the first cyclic unit, the hybrid is pose-only
+    p = run_method(fox_model, m, "pose_only")
+    first = a.labels.index("walk")
+    assert np.array_equal(a.dofs[:first], p.dofs[:first])

@@ -127,3 +127,67 @@ def test_deterministic_and_rate_independent(fox, data_root):
     span = np.where(fox.table.active, fox.table.upper - fox.table.lower, 1.0)
     err = np.abs(np.array(rows[:n]) - a.dofs[:n]) / span
     assert np.median(err) < 1e-3 and np.percentile(err, 99) < 0.05
+
+
+def test_drive_keeps_the_users_on_tick_and_listeners(fox, data_root):
+    from creature_puppet.runtime import drive
+
+    m = clip(data_root, "cmu/cmu_06_01_walk").slice(0, 90)
+    pup = Puppeteer(fox, performer_height_m=m.upright_height())
+    mine, other = [], []
+
+    def user(st):
+        mine.append(st.tick)
+
+    pup.on_tick = user
+    pup.add_listener(lambda st: other.append(st.label))
+    perf = drive(pup, m)
+    assert pup.on_tick is user
+    assert mine == list(range(perf.n_ticks)) and len(other) == perf.n_ticks
+    # the drive's own recorder is gone afterwards: a second drive records only its own ticks
+    pup.reset()
+    again = drive(pup, m)
+    assert again.n_ticks == perf.n_ticks and np.array_equal(again.dofs, perf.dofs)
+    assert len(mine) == 2 * perf.n_ticks
+
+
+def test_state_carries_probabilities_classes_and_the_performer(fox, data_root):
+    m = clip(data_root, "cmu/cmu_06_01_walk").resample(fox.parameters.fps)
+    pup = Puppeteer(fox, performer_height_m=m.upright_height())
+    L = fox.parameters.unit_frames
+    states = []
+    pup.add_listener(lambda st: states.append((st.tick, st.label, None if st.proba is None else st.proba.copy(),
+                                               st.classes, st.performer.copy(), st.stage_s.copy())))
+    for k in range(3 * L):
+        pup.step(m.positions[k], k / m.fps)
+    classes = tuple(str(c) for c in fox.classifier.classes_)
+    for tick, label, proba, cls, perf, stage_s in states:
+        assert cls == classes
+        if tick < L - 1:
+            assert proba is None and label == NON_CYCLIC
+        else:
+            assert proba.shape == (len(classes),) and np.isclose(proba.sum(), 1.0) and label in classes
+        # the performer frame at the tick time, in metres (the clip is already at the internal rate)
+        assert np.allclose(perf, m.positions[tick], atol=1e-12)
+        assert stage_s.shape == (len(Puppeteer.STAGES),) and np.all(stage_s >= 0)
+
+
+def test_model_file_keeps_the_facts_and_the_runtime(fox, data_root, tmp_path):
+    from creature_puppet.model import load_model, save_model
+
+    path = tmp_path / "fox.puppet"
+    save_model(path, fox)
+    back = load_model(path)
+    f, g = fox.facts, back.facts
+    assert g.motions == f.motions == tuple(fox.cyclic)
+    assert np.array_equal(g.gait_speeds, f.gait_speeds) and g.feet == f.feet and g.support_joints == f.support_joints
+    assert np.array_equal(g.dof_masks, f.dof_masks) and np.array_equal(g.step_limits, f.step_limits)
+    assert g.speed("walk") == fox.design["gait_speeds"]["walk"]
+    # the masks: moving DOFs only, all active; every active DOF of the support joints in every motion
+    assert not np.any(g.dof_masks[:, ~fox.table.active])
+    names = fox.character.skeleton.names
+    support = np.isin(fox.table.joints, [names.index(n) for n in g.support_joints]) & fox.table.active
+    assert support.any() and np.all(g.dof_masks[:, support])
+    m = clip(data_root, "cmu/cmu_02_01_walk")
+    a, b = run_performance(fox, m), run_performance(back, m)
+    assert np.array_equal(a.dofs, b.dofs) and a.labels == b.labels
