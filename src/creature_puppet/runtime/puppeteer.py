@@ -119,8 +119,9 @@ class Puppeteer:
 
     Attributes
     ----------
-    input, pose, recogniser, player, compositor, root : the stages (public, replaceable
-        between streams; call :meth:`reset` after replacing one).
+    input, pose, recogniser, player, compositor, root : the stages, to read (a bench, a live
+        view); to use other stages, build a Puppeteer with them.
+    classes : tuple of str — the recogniser's classes (empty without one).
     on_tick : callable or None — called with each tick's PuppetState (after the listeners).
     """
 
@@ -130,7 +131,8 @@ class Puppeteer:
     DEFAULT_MAX_STEP_FACTOR: float = 1.25
 
     def __init__(self, model, *, performer_height_m: float | None = None, fade_s: float = 0.2,
-                 speed_halflife_s: float = 0.25, heading_halflife_s: float = 0.15, max_step_factor: float = DEFAULT_MAX_STEP_FACTOR,
+                 speed_halflife_s: float = 0.25, heading_halflife_s: float = 0.15,
+                 max_step_factor: float = DEFAULT_MAX_STEP_FACTOR,
                  pose: PoseSource | Literal["model"] = FROM_MODEL,
                  recogniser: Recogniser | None | Literal["model"] = FROM_MODEL,
                  player: GraphPlayer | None | Literal["model"] = FROM_MODEL,
@@ -158,6 +160,8 @@ class Puppeteer:
         self.recogniser = recogniser
         self.player = player
         masks = facts.dof_masks if graph_masks is None else np.asarray(graph_masks, dtype=bool)
+        if masks.shape != (len(self.motion_names), table.n_dofs):
+            raise ValueError(f"graph_masks: expected shape ({len(self.motion_names)}, {table.n_dofs}), got {masks.shape}")
         self.compositor = Compositor(masks, table.lower, table.upper, max_step_factor * facts.step_limits,
                                      fade_s * self.fps)
         self.root = root if root is not None else RootMotion(
