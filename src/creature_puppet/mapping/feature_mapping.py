@@ -153,7 +153,8 @@ class PoseMapping:
             out += self.b
         else:
             out = x @ D.T + self.b
-        return np.clip(out, self.lower, self.upper, out=out)
+        np.maximum(out, self.lower, out=out)  # = np.clip, at half its call cost on one frame
+        return np.minimum(out, self.upper, out=out)
 
     @property
     def n_features(self) -> int:

@@ -42,6 +42,12 @@ __all__ = ["Compositor", "ConstantPose", "GraphPlayer", "PerformerInput", "PoseS
            "RootMotion", "UnitRecogniser"]
 
 
+def _clamp(x: np.ndarray, lo, hi) -> np.ndarray:
+    """``np.clip(x, lo, hi, out=x)`` with the same values, at half its call cost on small arrays."""
+    np.maximum(x, lo, out=x)
+    return np.minimum(x, hi, out=x)
+
+
 class PerformerInput:
     """The performer stream at the internal rate: timestamp resampling and a ring buffer.
 
@@ -169,7 +175,7 @@ class PoseStage:
         ``origin`` the stage origin (3,)."""
         self.features = self.evaluator.frame(scaled_last3, self.fps, origin=origin)
         self.mapping.predict_columns(self.features, out=self.dofs)
-        return np.clip(self.dofs, self.lower, self.upper, out=self.dofs)
+        return _clamp(self.dofs, self.lower, self.upper)
 
 
 class ConstantPose:
@@ -298,6 +304,7 @@ class Compositor:
         self.lower = np.asarray(lower, dtype=float)
         self.upper = np.asarray(upper, dtype=float)
         self.max_step = np.asarray(max_step, dtype=float)
+        self._neg_max_step = -self.max_step
         self.fade_rate = 1.0 / max(float(fade_frames), 1.0)
         n = self.lower.shape[0]
         self.weight = np.zeros(n)
@@ -326,16 +333,16 @@ class Compositor:
         else:
             target = self._zero
         np.subtract(target, self.weight, out=self._step)
-        np.clip(self._step, -self.fade_rate, self.fade_rate, out=self._step)
+        _clamp(self._step, -self.fade_rate, self.fade_rate)
         self.weight += self._step
         out = self.out
         np.subtract(self._graph, pose, out=out)
         out *= self.weight
         out += pose
-        np.clip(out, self.lower, self.upper, out=out)
+        _clamp(out, self.lower, self.upper)
         if self._started:
             out -= self._prev
-            np.clip(out, -self.max_step, self.max_step, out=out)
+            _clamp(out, self._neg_max_step, self.max_step)
             out += self._prev
         self._started = True
         self._prev[:] = out
