@@ -266,7 +266,8 @@ def _context(spec, model, data_root) -> _Context:
         designed_motion=dmotion, cycles=cycles, feet=feet, foot_names=[char.skeleton.names[f] for f in feet], size=size,
         footfalls=footfalls, designed_stance=dstance, step_limit=step_limit,
         n_negligible=int(np.count_nonzero(table.active & ~active)),
-        designed_max_step=max_step, designed_max_accel=max_acc, runtime_max_step=Puppeteer.DEFAULT_MAX_STEP_FACTOR * model.facts.step_limits / span,
+        designed_max_step=max_step, designed_max_accel=max_acc,
+        runtime_max_step=Puppeteer.DEFAULT_MAX_STEP_FACTOR * model.facts.step_limits / span,
         designed_skate=dskate, cmap=class_map(spec, load_manifest(data_root)), mapped=mapped,
         dof_markers=dof_markers, humanoid=_humanoid_map(char), leg_dof=leg_dof,
         skip=2 * model.parameters.unit_frames + fade,
@@ -676,7 +677,7 @@ def run_evaluation(
             "humanoid": ctx.humanoid is not None,
             "design": {
                 "motions": list(g.motion_names), "cycle_frames": g.cycle_frames.tolist(),
-                "gait_speeds": {k: _f(v) for k, v in model.design.get("gait_speeds", {}).items()},
+                "gait_speeds": {m: _f(model.facts.speed(m)) for m in model.facts.motions},
                 "feet": ctx.foot_names, "body_size": _f(ctx.size),
                 "footfall": {g.motion_names[m]: {"duty_factor": [_f(x, 3) for x in fp.duty_factor],
                                                  "phase_offset": [_f(x, 3) for x in fp.phase_offset]}
