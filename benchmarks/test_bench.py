@@ -12,7 +12,7 @@ import pytest
 
 from creature_puppet.classify.training import design_classifier
 from creature_puppet.config import load_spec
-from creature_puppet.graph.motion_graph import build_motion_graph
+from creature_puppet.graph import build_motion_graph
 from creature_puppet.io.assets import load_design_data
 from creature_puppet.io.bvh import read_bvh
 from creature_puppet.io.performer import read_performer

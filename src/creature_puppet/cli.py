@@ -243,7 +243,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
 # ---------------------------------------------------------------- inspect a model
 def cmd_graph(args: argparse.Namespace) -> int:
     from .graph import graph_to_json
-    from .graph.plot import plot_motion_graph
+    from .outputs.graph_plot import plot_motion_graph
     from .model import load_model
 
     model = load_model(args.model)

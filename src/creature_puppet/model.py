@@ -24,7 +24,7 @@ from .mapping.svr import SvrPoseMapping
 
 if TYPE_CHECKING:
     from .classify.classifier import MotionClassifier
-    from .graph.motion_graph import MotionGraph
+    from .graph import MotionGraph
 
 
 @dataclass(frozen=True, eq=False)
@@ -115,7 +115,7 @@ def load_model(path: str | Path) -> PuppetModel:
 
             classifier = MotionClassifier.from_arrays(meta["classifier"], arrays, prefix="classifier/")
         if "graph" in meta:
-            from .graph.motion_graph import MotionGraph
+            from .graph import MotionGraph
 
             graph = MotionGraph.from_arrays(meta["graph"], arrays, prefix="graph/")
         return PuppetModel(

@@ -55,7 +55,7 @@ def train(
 
     t = time.perf_counter()
     say("motion graph ...")
-    from .graph.motion_graph import build_motion_graph
+    from .graph import build_motion_graph
 
     graph, graph_report = build_motion_graph(design)
     times["graph_s"] = time.perf_counter() - t

@@ -280,7 +280,7 @@ def test_to_arrays_round_trip(built, name, tmp_path):
 
 
 def test_graph_to_json_and_figure(built, tmp_path):
-    from creature_puppet.graph.plot import graph_layout, plot_motion_graph
+    from creature_puppet.outputs.graph_plot import graph_layout, plot_motion_graph
 
     for name in ("fox", "velociraptor"):
         _, graph, _, _ = built[name]

@@ -23,7 +23,7 @@ from ..core.conventions import N_PERFORMER_JOINTS
 from ..core.motion import heading_from_positions, local_from_dofs, upright_height
 from ..features.online import FeatureEvaluator
 from ..features.pose import reference_scale
-from ..graph.motion_graph import next_vertex, start_vertex
+from ..graph import next_vertex, start_vertex
 
 NON_CYCLIC = "non_cyclic"
 _BLAS = ThreadpoolController()

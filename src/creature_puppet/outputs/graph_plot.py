@@ -4,7 +4,7 @@ colour, synthetic vertices in orange between the motions they join (a square for
 as arrows.
 
 Output only: matplotlib's Agg canvas, no pyplot and no global backend switch. matplotlib is
-imported when a figure is drawn, so ``creature_puppet.graph`` itself does not need it.
+imported when a figure is drawn, so importing this module does not need it.
 """
 
 from __future__ import annotations
@@ -14,8 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..graph import KIND_BLEND, KIND_ORIGINAL, KIND_SPLICE, MotionGraph
 from ..io.files import write_bytes_atomic
-from .motion_graph import KIND_BLEND, KIND_ORIGINAL, KIND_SPLICE, MotionGraph
 
 __all__ = ["graph_layout", "plot_motion_graph"]
 
