@@ -4,18 +4,21 @@ A performer's live body motion drives a non-human 3-D character in real time whi
 character keeps its own way of moving (Seol et al. 2013 and the 2014 thesis "Online Motion
 Puppetry for Non-human Characters"). Arrays are numpy, metres and radians, Y up,
 quaternions wxyz; see :mod:`creature_puppet.core.conventions`.
+
+What lives here
+    One package per pipeline stage, imports pointing one way: :mod:`.core` <- :mod:`.io`,
+    :mod:`.features` <- :mod:`.mapping`, :mod:`.classify`, :mod:`.graph` <- :mod:`.runtime` <-
+    :mod:`.outputs`, :mod:`.evaluation`, :mod:`.cli` (each package's docstring says what it may
+    import; tests/test_layers.py checks it); beside them :mod:`.config` (the puppet spec),
+    :mod:`.model` (the model file), :mod:`.train` (the design phase), :mod:`.bench` and
+    :mod:`.demo` (the embedded demo assets).
+
+What it may import
+    The core data types below are re-exported on first use, so ``import creature_puppet`` (and
+    the command line's ``--help``) does not load numpy.
 """
 
-from .core import (
-    Character,
-    CharacterMotion,
-    DofTable,
-    InputError,
-    PerformerMotion,
-    SkeletalAnimation,
-    Skeleton,
-    SkinnedMesh,
-)
+from __future__ import annotations
 
 __version__ = "0.1.0"
 
@@ -30,3 +33,18 @@ __all__ = [
     "SkinnedMesh",
     "__version__",
 ]
+
+
+def __getattr__(name: str):
+    """The names of ``__all__`` from :mod:`creature_puppet.core`, imported when first asked for."""
+    if name in __all__ and name != "__version__":
+        from . import core
+
+        value = getattr(core, name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

@@ -8,12 +8,8 @@ import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
-
-from .io.performer import read_performer
-from .model import load_model, save_model
-from .runtime.puppeteer import _BLAS, Puppeteer, run_performance
-from .train import train
+# the library is imported by the functions, so that the command's parser (which reads the
+# defaults below) starts without numpy or scikit-learn
 
 #: What ``bench`` measures by default: the Fox spec and a CMU walk in none of its clips.
 DEFAULT_SPEC = Path("examples") / "fox.toml"
@@ -23,7 +19,10 @@ DEFAULT_INPUT = "human/cmu/cmu_06_01_walk.bvh"
 def _breakdown(model, motion, repeats: int) -> dict[str, float]:
     """Median microseconds per tick of each part of the tick, measured part by part on the
     performance's own frames (each part once per tick; classification once per unit)."""
+    import numpy as np
+
     from .features.pose import reference_scale
+    from .runtime.puppeteer import _BLAS, Puppeteer
 
     pup = Puppeteer(model, performer_height_m=motion.upright_height())
     pup._scale = reference_scale(pup.performer_height_m)
@@ -64,7 +63,13 @@ def _breakdown(model, motion, repeats: int) -> dict[str, float]:
 def run_bench(spec: str | Path = DEFAULT_SPEC, *, input_clip: str | Path = DEFAULT_INPUT,
               data_root: str | Path | None = None, repeats: int = 5) -> dict:
     """Measure everything ``creature-puppet bench`` reports; returns plain data."""
+    import numpy as np
+
     from .io.assets import resolve
+    from .io.performer import read_performer
+    from .model import load_model, save_model
+    from .runtime.puppeteer import run_performance
+    from .train import train
 
     t0 = time.perf_counter()
     model = train(spec, data_root=data_root)

@@ -132,3 +132,31 @@ def load_model(path: str | Path) -> PuppetModel:
         )
     except KeyError as e:
         raise InputError(f"model.json lacks {e}", src) from None
+
+
+def model_info(path: str | Path) -> dict[str, Any]:
+    """Facts about a model file for ``creature-puppet info`` (text: :func:`creature_puppet.io.info.format_info`).
+
+    Returns
+    -------
+    dict — ``file``, ``kind`` ("puppet model"), ``name``, ``character``, ``joints``, ``dofs``,
+    ``active_dofs``, ``cyclic_motions``, ``pose_mapping`` (class name), ``internal_fps``,
+    ``design_time_s`` (seconds per design stage), ``file_size_bytes``.
+    """
+    path = Path(path)
+    m = load_model(path)
+    times = m.design.get("times", {})
+    return {
+        "file": str(path),
+        "kind": "puppet model",
+        "name": m.name,
+        "character": m.design.get("character_file", m.character.name),
+        "joints": m.character.skeleton.n_joints,
+        "dofs": m.table.n_dofs,
+        "active_dofs": int(m.table.active.sum()),
+        "cyclic_motions": ", ".join(f"{k} <- {v}" for k, v in m.cyclic.items()),
+        "pose_mapping": type(m.mapping).__name__,
+        "internal_fps": m.parameters.fps,
+        "design_time_s": {k: round(v, 3) for k, v in times.items()},
+        "file_size_bytes": path.stat().st_size,
+    }

@@ -1,12 +1,14 @@
-"""Writing files so that an error never leaves a half-written output."""
+"""Writing files so that an error never leaves a half-written output, and strict JSON data for them."""
 
 from __future__ import annotations
 
+import math
 import os
 import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from typing import Any
 
 
 @contextmanager
@@ -43,3 +45,20 @@ def write_text_atomic(path: str | Path, text: str) -> None:
     """Write ``text`` (UTF-8) to ``path`` atomically."""
     with atomic_write(path, "w") as f:
         f.write(text)
+
+
+def plain_json(value: Any) -> Any:
+    """``value`` as strict JSON data: dicts (keys as str), lists (from tuples), numpy scalars as
+    Python numbers, NaN and infinities as None (``json.dumps(..., allow_nan=False)`` accepts it)."""
+    if isinstance(value, dict):
+        return {str(k): plain_json(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [plain_json(v) for v in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if hasattr(value, "item") and not isinstance(value, (str, bytes)):
+        try:
+            return plain_json(value.item())
+        except (ValueError, TypeError):
+            return str(value)
+    return value

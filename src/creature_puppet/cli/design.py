@@ -1,0 +1,90 @@
+"""Design-phase commands: ``suggest-tags``, ``train``, ``explain-mapping``."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from .options import add_data_root
+
+
+def cmd_suggest_tags(args: argparse.Namespace) -> int:
+    from ..config import load_spec
+    from ..io.assets import load_design_data
+    from ..mapping.tags import format_tags, suggest_tags
+
+    spec = load_spec(args.spec)
+    design = load_design_data(spec, args.data_root)
+    text = format_tags(suggest_tags(design, n_markers=args.markers))
+    header = f"# suggested by creature-puppet suggest-tags {args.spec}: review before use\n"
+    if args.output:
+        from ..io.files import atomic_write
+
+        with atomic_write(args.output) as f:
+            f.write(header + text)
+        print(f"wrote {args.output}")
+    else:
+        print(header + text, end="")
+    return 0
+
+
+def cmd_train(args: argparse.Namespace) -> int:
+    from ..model import save_model
+    from ..train import train
+
+    out = Path(args.output) if args.output else Path(Path(args.spec).stem + ".puppet")
+    model = train(args.spec, data_root=args.data_root, progress=lambda m: print(m, file=sys.stderr))
+    save_model(out, model)
+    times = model.design["times"]
+    print(f"wrote {out} ({out.stat().st_size / 1e6:.2f} MB) in {times['total_s']:.2f} s")
+    return 0
+
+
+def cmd_explain_mapping(args: argparse.Namespace) -> int:
+    from ..features.pose import PoseFeatureSpec
+    from ..mapping.explain import format_mapping_diagnostics
+    from ..model import load_model
+
+    model = load_model(args.model)
+    print(format_mapping_diagnostics(model.mapping, model.table, PoseFeatureSpec().names, source=str(args.model),
+                                     dof_glob=args.dof, top=args.top))
+    return 0
+
+
+def register(sub) -> None:
+    """Add ``suggest-tags``, ``train`` and ``explain-mapping`` to the subparsers ``sub``."""
+    p = sub.add_parser(
+        "suggest-tags",
+        help="propose DOF tags (character joints -> performer markers) for a spec",
+        description="For each joint group of the spec's character, propose the performer markers whose "
+        "motion (phase-aligned correlation over the paired cyclic clips) and place (in a reared-up "
+        "body frame) best match it; prints a [tags] table for the designer to review.",
+    )
+    p.add_argument("spec", help="puppet spec (TOML)")
+    p.add_argument("-o", "--output", metavar="FILE", help="write the table to FILE instead of printing it")
+    p.add_argument("--markers", type=int, default=2, help="markers per group (default 2)")
+    add_data_root(p)
+    p.set_defaults(func=cmd_suggest_tags)
+
+    p = sub.add_parser(
+        "train",
+        help="run the design phase of a spec and write the model file",
+        description="Run the design phase (pose mapping, motion classifier, motion graph) of a "
+        "puppet spec and write one .puppet model file (JSON + npz in a zip, never a pickle).",
+    )
+    p.add_argument("spec", help="puppet spec (TOML)")
+    p.add_argument("-o", "--output", metavar="NAME.puppet", help="output model (default: SPEC-name.puppet)")
+    add_data_root(p)
+    p.set_defaults(func=cmd_train)
+
+    p = sub.add_parser(
+        "explain-mapping",
+        help="print the pose mapping of a model as a table: chosen features, their E terms and beta",
+        description="For every mapped DOF of a model, print the chosen performer features, the sign of "
+        "their pairing, their QP weight beta and their error terms E, E_MM, E_AO, E_SD, E_ST.",
+    )
+    p.add_argument("model", help="a .puppet model file")
+    p.add_argument("--dof", metavar="GLOB", help="only DOFs whose name matches GLOB (e.g. 'b_Head*')")
+    p.add_argument("--top", type=int, default=3, help="features shown per DOF (default 3)")
+    p.set_defaults(func=cmd_explain_mapping)

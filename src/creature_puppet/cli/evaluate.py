@@ -1,0 +1,130 @@
+"""Evaluation commands: ``classify-eval`` (the motion classifier on the labelled real clips) and
+``eval`` (Table 7.1: pose-only, designed-only and hybrid)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from .options import add_data_root
+
+
+def _protocols(args: argparse.Namespace) -> tuple[tuple[str, ...], list[str] | None]:
+    """The protocols to run and the fold groups to test, with the options checked against them."""
+    from ..core.errors import InputError
+
+    groups = [g.strip() for g in args.groups.split(",") if g.strip()] if args.groups else None
+    protocols = ("spec", "clips", "loso") if args.protocol == "all" else (args.protocol,)
+    if groups is not None and len(protocols) != 1 or args.protocol == "spec" and groups is not None:
+        raise InputError("names the folds of one protocol: give --protocol clips or loso with it", field="--groups")
+    if args.folds is not None and "clips" not in protocols:
+        raise InputError("applies to the clips protocol only", field="--folds")
+    if args.folds is not None and (args.folds < 0 or args.folds == 1):
+        raise InputError(f"expected 0 (one fold per clip) or at least 2, got {args.folds}", field="--folds")
+    if args.window_stride is not None and args.window_stride < 1:
+        raise InputError(f"must be a positive integer, got {args.window_stride}", field="--window-stride")
+    return protocols, groups
+
+
+def cmd_classify_eval(args: argparse.Namespace) -> int:
+    from ..classify import evaluate_classifier, heldout_clips, leave_clips_out, leave_one_subject_out
+    from ..config import load_spec
+    from ..core.errors import InputError
+    from ..evaluation.classify_report import format_fold_protocol, format_spec_protocol
+    from ..io.assets import default_data_root, load_design_data
+    from ..io.files import plain_json
+
+    data_root = Path(args.data_root) if args.data_root else default_data_root()
+    if not (data_root / "MANIFEST.json").is_file():
+        raise InputError("no MANIFEST.json: not the shared data folder (give --data-root)", data_root)
+    protocols, groups = _protocols(args)
+    spec = load_spec(args.spec)
+    design = load_design_data(spec, data_root)
+    results: dict = {}
+    text = []
+    if "spec" in protocols:
+        labelled, _ = heldout_clips(data_root, spec)
+        ev = evaluate_classifier(design, labelled, data_root=data_root)
+        r = ev.report
+        results["spec"] = {**ev.to_dict(), "report": {k: r[k] for k in ("n_samples", "C", "gamma_factor", "fit_time_s")}}
+        text.append(format_spec_protocol(ev))
+    progress = None if args.json else (lambda m: print("  " + m, file=sys.stderr))
+    stride = {} if args.window_stride is None else {"window_stride": args.window_stride}
+    for name in ("clips", "loso"):
+        if name not in protocols:
+            continue
+        try:
+            if name == "clips":
+                folds = {} if args.folds is None else {"n_folds": args.folds}
+                ev = leave_clips_out(design, data_root=data_root, groups=groups, progress=progress, **folds, **stride)
+            else:
+                ev = leave_one_subject_out(design, data_root=data_root, groups=groups, progress=progress, **stride)
+        except ValueError as e:
+            raise InputError(str(e), args.spec) from None
+        results[name] = {**ev.to_dict(), "report": ev.report}
+        text.append(format_fold_protocol(name, ev))
+    print(json.dumps(plain_json(results), indent=1) if args.json else "\n\n".join(text))
+    return 0
+
+
+def cmd_eval(args: argparse.Namespace) -> int:
+    from ..evaluation import format_table71, run_evaluation, write_report
+    from ..io.files import plain_json
+
+    result = run_evaluation(args.spec or None, args.clip or None, data_root=args.data_root,
+                            out_dir=None, progress=lambda m: print(m, file=sys.stderr))
+    if args.out:
+        files = write_report(result, args.out)
+        for f in files:
+            print(f"wrote {f}", file=sys.stderr)
+    print(json.dumps(plain_json(result), indent=1, allow_nan=False) if args.json else format_table71(result))
+    return 0
+
+
+def register(sub) -> None:
+    """Add ``classify-eval`` and ``eval`` to the subparsers ``sub``."""
+    p = sub.add_parser(
+        "classify-eval",
+        help="measure the motion classifier of a spec on the labelled real clips of the shared data",
+        description="Train the motion classifier of a spec and print, over the non-overlapping units of the "
+        "labelled clips of the shared data (MANIFEST labels: walk, run, dash -> run, gestures -> non_cyclic), "
+        "the confusion matrix (rows truth, columns predicted) with recalls, the cyclic accuracy and the "
+        "non-cyclic accuracy. Protocol spec: trained on the spec's clips only, tested on every other labelled "
+        "clip. Protocol clips: the labelled clips (the spec's included) dealt into folds, stratified by class; "
+        "each fold is tested on a classifier trained on the spec's clips and the other folds' clips (new takes "
+        "of known performers). Protocol loso: leave one subject group out (CMU subjects, Bandai-Namco "
+        "datasets), trained alike (new performers). Protocol all: the three, in that order.",
+    )
+    p.add_argument("spec", help="puppet spec (TOML)")
+    p.add_argument("--protocol", choices=("spec", "clips", "loso", "all"), default="all",
+                   help="evaluation protocol (default all)")
+    p.add_argument("--folds", type=int, metavar="K",
+                   help="clips: number of folds (default 10, creature_puppet.classify.evaluation.CLIP_FOLDS); "
+                   "0: one fold per clip (leave one clip out, one fit per clip)")
+    p.add_argument("--groups", metavar="G1,G2", help="clips or loso: test only these folds (e.g. clips-1,clips-2 "
+                   "or cmu-subject-5,cmu-subject-7; default every fold)")
+    p.add_argument("--window-stride", type=int, metavar="N",
+                   help="clips and loso: training windows of the clips other than the spec's, one every N frames "
+                   "(default 10, creature_puppet.classify.evaluation.LOSO_WINDOW_STRIDE); larger is faster")
+    p.add_argument("--json", action="store_true", help="print JSON (with every clip's unit labels)")
+    add_data_root(p)
+    p.set_defaults(func=cmd_classify_eval)
+
+    p = sub.add_parser(
+        "eval",
+        help="the thesis's Table 7.1 with measured numbers: pose-only, designed-only and hybrid",
+        description="Run three methods (pose-only: every DOF from the pose mapping, as Seol et al. 2013; "
+        "designed-only: the designed cycles through the graph, as Rhodin et al. 2014; hybrid: the full method) "
+        "on the same real performances and characters, measure recognition, gait pattern, continuity, new "
+        "poses, real time and human-to-human agreement, and print Table 7.1 with the numbers behind each Y/N.",
+    )
+    p.add_argument("--spec", action="append", metavar="SPEC",
+                   help="a spec or .puppet model (repeatable; default: the example specs)")
+    p.add_argument("--clip", action="append", metavar="CLIP",
+                   help="a performer clip, relative to the data root (repeatable; default: a fixed cross-subject list)")
+    p.add_argument("--out", metavar="DIR", help="write report.md, report.json and the plots to DIR")
+    p.add_argument("--json", action="store_true", help="print the whole result as JSON")
+    add_data_root(p)
+    p.set_defaults(func=cmd_eval)

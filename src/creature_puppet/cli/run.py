@@ -1,0 +1,65 @@
+"""``run``: puppet a recorded performance with a model and write the creature's animation."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from .options import add_performer_options
+
+
+def write_run_outputs(model, perf, *, output: str | Path, bvh: str | Path | None = None,
+                      report: str | Path | None = None, preview: str | Path | None = None) -> list[str]:
+    """Write what ``run`` (and ``demo``) write; returns one line per file: its path and what it holds."""
+    from ..outputs.export import write_bvh_performance, write_glb_performance, write_preview, write_report
+
+    written = []
+    write_glb_performance(output, model, perf)
+    written.append(f"{output}  (the creature with the puppeted animation 'puppet' and its designed cycles)")
+    if bvh:
+        write_bvh_performance(bvh, model, perf)
+        written.append(f"{bvh}  (the puppeted animation as BVH)")
+    if report:
+        write_report(report, model, perf)
+        written.append(f"{report}  (per frame: class, graph vertex, DOF sources, step time)")
+    if preview:
+        n = write_preview(preview, model, perf)
+        written.append(f"{preview}  (side-by-side preview, {n} frames)")
+    return written
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    from ..io.performer import read_performer
+    from ..model import load_model
+    from ..runtime import run_performance
+    from ..runtime.summary import format_performance
+
+    model = load_model(args.model)
+    motion = read_performer(args.input, joint_map=args.joint_map, scale=args.scale, up=args.up)
+    perf = run_performance(model, motion, performer_height_m=args.height)
+    print(f"{args.input}: " + format_performance(perf))
+    for line in write_run_outputs(model, perf, output=args.output, bvh=args.bvh, report=args.report,
+                                  preview=args.preview):
+        print(f"wrote {line}")
+    return 0
+
+
+def register(sub) -> None:
+    """Add ``run`` to the subparsers ``sub``."""
+    p = sub.add_parser(
+        "run",
+        help="puppet a recorded performance with a model and write the creature's animation",
+        description="Stream a recorded performance (BVH, or a 15-joint performer .json/.csv) through the "
+        "runtime frame by frame and write the creature with its puppeted animation (.glb), optionally as "
+        "BVH, a per-frame JSON report and a side-by-side preview (.gif or .png).",
+    )
+    p.add_argument("model", help="a .puppet model file (creature-puppet train)")
+    p.add_argument("input", help="the performance: .bvh, .json or .csv")
+    p.add_argument("-o", "--output", required=True, metavar="OUT.glb", help="the creature with the puppeted animation")
+    p.add_argument("--bvh", metavar="OUT.bvh", help="also write the animation as BVH")
+    p.add_argument("--report", metavar="OUT.json", help="per frame: class, graph vertex, DOF sources, step time")
+    p.add_argument("--preview", metavar="OUT.gif|OUT.png", help="side-by-side preview of performer and creature")
+    p.add_argument("--height", type=float, metavar="M", help="the performer's upright head height over the feet "
+                   "(default: from the clip's leg length)")
+    add_performer_options(p)
+    p.set_defaults(func=cmd_run)

@@ -1,0 +1,87 @@
+"""Facts about motion files for ``creature-puppet info``: a BVH clip, a 15-joint performer file
+(glTF files: :func:`creature_puppet.io.gltf.gltf_summary`), and the text they print as."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+__all__ = ["bvh_info", "format_info", "performer_info"]
+
+
+def bvh_info(path: str | Path, *, joint_map: str | None = None, scale: float | None = None,
+             up: str | None = None) -> dict[str, Any]:
+    """Facts about a BVH file and its reduction to the 15 performer joints.
+
+    Parameters
+    ----------
+    path : str or Path
+    joint_map, scale, up : optional — as :func:`creature_puppet.io.bvh.bvh_to_performer` (default: detect).
+
+    Returns
+    -------
+    dict — ``file``, ``kind`` ("bvh"), ``joints``, ``root``, ``frames``, ``fps``, ``duration_s``,
+    ``units``, ``metres_per_unit``, ``up_axis``, ``joint_map``, ``performer_joints``,
+    ``standing_height_m``, ``upright_height_m``.
+    """
+    from .bvh import bvh_to_performer, read_bvh
+
+    path = Path(path)
+    bvh = read_bvh(path)
+    motion, report = bvh_to_performer(bvh, joint_map=joint_map, scale=scale, up=up, return_report=True)
+    return {
+        "file": str(path),
+        "kind": "bvh",
+        "joints": len(bvh.names),
+        "root": bvh.names[0],
+        "frames": bvh.n_frames,
+        "fps": round(1.0 / bvh.frame_time, 3),
+        "duration_s": round(bvh.n_frames * bvh.frame_time, 3),
+        "units": report["units"],
+        "metres_per_unit": report["scale"],
+        "up_axis": report["up"],
+        "joint_map": report["joint_map"],
+        "performer_joints": report["joints"],
+        "standing_height_m": round(motion.standing_height(), 3),
+        "upright_height_m": round(motion.upright_height(), 3),
+    }
+
+
+def performer_info(path: str | Path) -> dict[str, Any]:
+    """Facts about a 15-joint performer file (.json or .csv): ``file``, ``kind`` ("performer"),
+    ``joints``, ``frames``, ``fps``, ``duration_s``, ``standing_height_m``."""
+    from .performer import read_performer
+
+    path = Path(path)
+    m = read_performer(path)
+    return {
+        "file": str(path),
+        "kind": "performer",
+        "joints": 15,
+        "frames": m.n_frames,
+        "fps": m.fps,
+        "duration_s": round(m.duration_s, 3),
+        "standing_height_m": round(m.standing_height(), 3),
+    }
+
+
+def format_info(info: dict[str, Any]) -> str:
+    """An info dict (:func:`bvh_info`, :func:`performer_info`, ``gltf_summary``,
+    ``model_info``) as aligned ``key: value`` lines; a glTF's ``animations`` one per line with
+    duration, channel count and whether the loop closes. ``info`` is not modified."""
+    info = dict(info)
+    anims = info.pop("animations", None)
+    lines = []
+    for k, v in info.items():
+        if isinstance(v, list) and v and isinstance(v[0], dict):
+            v = "; ".join(", ".join(f"{a}={b}" for a, b in item.items() if b is not None) for item in v)
+        elif isinstance(v, dict):
+            v = ", ".join(f"{a}={b}" for a, b in v.items())
+        lines.append(f"{k:>18}: {v}")
+    if anims is not None:
+        lines.append(f"{'animations':>18}: {len(anims)}")
+        for a in anims:
+            err = a["loop_rot_err_deg"]
+            loop = "closed loop" if err < 1.0 else f"not closed: last key {err:.1f} deg from the first"
+            lines.append(f"{'':>18}  {a['name']:<34} {a['duration_s']:7.3f} s  {a['n_channels']:3d} channels  {loop}")
+    return "\n".join(lines)
