@@ -1,5 +1,18 @@
-"""Motion classifier (SPEC section 2): unit features, the RBF-SVM classifier evaluated in numpy,
-its training set and design from a spec, and its evaluation on held-out clips."""
+"""Motion classifier (pipeline stage 2, SPEC section 2): motion-unit features, the RBF-SVM
+classifier evaluated in numpy, its training set and design from a spec, and the text of its
+labels. (Its evaluation on held-out clips, the experiment harness, is here until it moves to
+:mod:`creature_puppet.evaluation`.)
+
+What lives here
+    :mod:`.units` (unit features), :mod:`.classifier` (:class:`MotionClassifier`),
+    :mod:`.training` (training set, design), :mod:`.evaluation` (folds, held-out clips),
+    :mod:`.timeline` (labels as a timeline).
+
+What it may import
+    numpy, scipy, scikit-learn, :mod:`creature_puppet.core`, :mod:`creature_puppet.features`,
+    :mod:`creature_puppet.config`. Not io, mapping, graph, runtime, outputs, evaluation, cli or
+    any plotting package.
+"""
 
 from .classifier import NON_CYCLIC, PROBABILITY_METHODS, MotionClassifier, ovr_from_ovo
 from .evaluation import (

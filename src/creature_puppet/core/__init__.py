@@ -1,4 +1,15 @@
-"""Core data model: conventions, quaternions, skeletons and FK, motions, characters (numpy only)."""
+"""Core data model (pipeline stage 0): conventions, quaternions, skeletons and forward kinematics,
+motions, the DOF table, characters.
+
+What lives here
+    :mod:`.conventions` (units, axes, the 15 performer joints), :mod:`.quat` (wxyz, batched),
+    :mod:`.skeleton`, :mod:`.motion` (performer and character motions, DOF tables),
+    :mod:`.character`, :mod:`.errors` (:class:`InputError`). Struct of arrays, batch axes first.
+
+What it may import
+    numpy and the standard library only; no other package of ``creature_puppet`` (every other
+    stage imports core).
+"""
 
 from . import quat
 from .character import Character, SkinnedMesh

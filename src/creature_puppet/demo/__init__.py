@@ -6,6 +6,14 @@ creature with a skin and known gaits, and a procedural 15-joint performer with l
 >>> demo_gaits()["walk"].duty_factor
 0.7
 >>> performer = demo_performer()               # the default script, labels per frame
+
+What lives here
+    :mod:`.creature` (the creature, its gaits), :mod:`.performer` (the performer script),
+    ``demo.toml`` (the spec ``creature-puppet demo`` trains, :data:`DEMO_SPEC`).
+
+What it may import
+    numpy and :mod:`creature_puppet.core` only: the demo is data for the stages above (the
+    spec loader, train, the tests and the ``demo`` command); it imports none of them.
 """
 
 from pathlib import Path

@@ -1,10 +1,20 @@
-"""Evaluation (``creature-puppet eval``): pose-only, designed-only and hybrid puppetry on the same
-real performances and characters, measured against Table 7.1 of the thesis.
+"""Evaluation (``creature-puppet eval``, ``classify-eval``): pose-only, designed-only and
+hybrid puppetry on the same real performances and characters, measured against Table 7.1 of the
+thesis; the classifier's evaluation as text.
 
 >>> from creature_puppet.evaluation import run_evaluation, format_table71
 >>> result = run_evaluation(["examples/fox.toml"], ["human/cmu/cmu_06_01_walk.bvh"],
 ...                         data_root="../shared/data", out_dir="out/eval")   # doctest: +SKIP
 >>> print(format_table71(result))                                              # doctest: +SKIP
+
+What lives here
+    :mod:`.run` (the experiment), :mod:`.methods` (the three methods), :mod:`.performances`
+    (the clips), :mod:`.metrics`, :mod:`.footfall`, :mod:`.table` (Table 7.1), :mod:`.report`
+    (report.md / report.json), :mod:`.classify_report` (``classify-eval``'s text).
+
+What it may import
+    Every stage (core, io, features, mapping, classify, graph, runtime, outputs for its plots),
+    :mod:`creature_puppet.config`, ``model`` and ``train``. Nothing imports evaluation but cli.
 """
 
 from .footfall import Footfall, body_size, footfall_pattern, pattern_errors, select_feet, stance_flags

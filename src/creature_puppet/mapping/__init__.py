@@ -1,4 +1,16 @@
-"""Pose mapping: performer features -> character DOFs (SPEC section 1)."""
+"""Pose mapping (pipeline stage 2, SPEC section 1): performer features -> character DOFs.
+
+What lives here
+    :mod:`.feature_mapping` (the feature mapping and its QP, :class:`PoseMapping`), :mod:`.svr`
+    (the SVR mapping), :mod:`.design` (pairing the cyclic clips), :mod:`.tags` (DOF tag
+    suggestions), :mod:`.explain` (the mapping as a table).
+
+What it may import
+    numpy, scipy.sparse, quadprog (the QP), scikit-learn (the SVR, in :mod:`.svr` only),
+    :mod:`creature_puppet.core`, :mod:`creature_puppet.features`,
+    :mod:`creature_puppet.config`. Not io, classify, graph, runtime, outputs, evaluation, cli
+    or any plotting package.
+"""
 
 from .feature_mapping import (
     CyclePair,

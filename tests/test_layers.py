@@ -1,0 +1,222 @@
+"""The layer rules of STYLE.md (a), read from the source with ``ast`` (every import, also the ones
+inside functions and under ``TYPE_CHECKING``: each is a dependency):
+
+* no module of core/, features/, mapping/, classify/, graph/ or runtime/ imports io, outputs,
+  evaluation, cli or matplotlib;
+* no import cycle between packages (the top-level modules config, model, train, bench count as
+  packages of their own);
+* no reach into another package's private names: ``from X import _name`` or ``X._name`` where X
+  is a module of another package.
+
+Each test prints every violation it finds, one per line, before it fails.
+"""
+
+from __future__ import annotations
+
+import ast
+from collections import defaultdict
+from functools import cache
+from pathlib import Path
+
+SRC = Path(__file__).resolve().parents[1] / "src"
+ROOT = "creature_puppet"
+#: Stages below runtime (and runtime itself): pure algorithm packages.
+LOWER = ("core", "features", "mapping", "classify", "graph", "runtime")
+#: What they may not import.
+FORBIDDEN_FOR_LOWER = (f"{ROOT}.io", f"{ROOT}.outputs", f"{ROOT}.evaluation", f"{ROOT}.cli", "matplotlib")
+
+
+@cache
+def modules() -> dict[str, Path]:
+    """Dotted module name -> file, for every module under src/creature_puppet."""
+    out = {}
+    for path in sorted((SRC / ROOT).rglob("*.py")):
+        parts = list(path.relative_to(SRC).with_suffix("").parts)
+        if parts[-1] == "__init__":
+            parts.pop()
+        out[".".join(parts)] = path
+    return out
+
+
+def package_of(module: str) -> str:
+    """The layer a module belongs to: ``core`` for creature_puppet.core.quat, ``model`` for
+    creature_puppet.model, ``creature_puppet`` for the top-level ``__init__``."""
+    parts = module.split(".")
+    return parts[1] if len(parts) > 1 else parts[0]
+
+
+def is_package(module: str) -> bool:
+    return modules()[module].name == "__init__.py"
+
+
+def resolve(module: str, node: ast.ImportFrom) -> str:
+    """The absolute module name of a ``from ... import`` in ``module``."""
+    if node.level == 0:
+        return node.module or ""
+    base = module.split(".")
+    if not is_package(module):
+        base = base[:-1]
+    base = base[: len(base) - (node.level - 1)]
+    return ".".join(base + ([node.module] if node.module else []))
+
+
+@cache
+def tree(module: str) -> ast.Module:
+    path = modules()[module]
+    return ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+
+
+@cache
+def imports(module: str) -> tuple[tuple[str, int], ...]:
+    """(imported module, line) for every import in ``module``; ``from M import n`` counts as
+    ``M.n`` when that is a module of ours, else as ``M``."""
+    out = []
+    for node in ast.walk(tree(module)):
+        if isinstance(node, ast.Import):
+            out += [(a.name, node.lineno) for a in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            target = resolve(module, node)
+            for a in node.names:
+                sub = f"{target}.{a.name}"
+                out.append((sub if sub in modules() else target, node.lineno))
+    return tuple(out)
+
+
+def where(module: str, line: int) -> str:
+    return f"{modules()[module].relative_to(SRC.parent)}:{line}"
+
+
+def report(title: str, violations: list[str]) -> str:
+    text = f"{len(violations)} {title}:\n" + "\n".join("  " + v for v in violations)
+    print(text)
+    return text
+
+
+def test_lower_stages_import_no_io_outputs_evaluation_cli_or_matplotlib():
+    violations = []
+    for module in modules():
+        if package_of(module) not in LOWER:
+            continue
+        for target, line in imports(module):
+            bad = [f for f in FORBIDDEN_FOR_LOWER if target == f or target.startswith(f + ".")]
+            if bad:
+                violations.append(f"{where(module, line)}: {module} imports {target}")
+    assert not violations, report("imports from a lower stage into io, outputs, evaluation, cli or matplotlib",
+                                  sorted(set(violations)))
+
+
+def package_graph() -> dict[str, dict[str, list[str]]]:
+    """package -> imported package -> the imports behind the edge ("file:line: a imports b")."""
+    edges: dict[str, dict[str, list[str]]] = defaultdict(lambda: defaultdict(list))
+    for module in modules():
+        for target, line in imports(module):
+            if target != ROOT and not target.startswith(ROOT + "."):
+                continue
+            a, b = package_of(module), package_of(target)
+            if a != b:
+                edges[a][b].append(f"{where(module, line)}: {module} imports {target}")
+    return edges
+
+
+def strong_components(nodes, succ) -> list[list[str]]:
+    """Tarjan's strongly connected components of the graph ``succ``."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on: set[str] = set()
+    out: list[list[str]] = []
+
+    def visit(v: str) -> None:
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on.add(v)
+        for w in succ.get(v, ()):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp = []
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                comp.append(w)
+                if w == v:
+                    break
+            out.append(sorted(comp))
+
+    for v in sorted(nodes):
+        if v not in index:
+            visit(v)
+    return out
+
+
+def test_no_import_cycles_between_packages():
+    edges = package_graph()
+    nodes = {package_of(m) for m in modules()}
+    violations = []
+    for comp in strong_components(nodes, edges):
+        if len(comp) < 2:
+            continue
+        members = set(comp)
+        lines = [f"cycle between packages {', '.join(comp)}:"]
+        for a in comp:
+            for b in sorted(set(edges[a]) & members):
+                lines += [f"    {a} -> {b}: {why}" for why in edges[a][b]]
+        violations.append("\n".join(lines))
+    assert not violations, report("import cycles between packages", violations)
+
+
+def dotted(node: ast.expr) -> list[str] | None:
+    """``a.b.c`` as ["a", "b", "c"]; None for anything but a chain of names."""
+    parts = []
+    while isinstance(node, ast.Attribute):
+        parts.append(node.attr)
+        node = node.value
+    if not isinstance(node, ast.Name):
+        return None
+    return [node.id] + parts[::-1]
+
+
+def private(name: str) -> bool:
+    return name.startswith("_") and not (name.startswith("__") and name.endswith("__"))
+
+
+def test_no_reach_into_private_names_of_another_package():
+    violations = []
+    ours = modules()
+    for module in ours:
+        pkg = package_of(module)
+        bound: dict[str, str] = {}  # local name -> the module of ours it names
+        for node in ast.walk(tree(module)):
+            if isinstance(node, ast.ImportFrom):
+                target = resolve(module, node)
+                for a in node.names:
+                    sub = f"{target}.{a.name}"
+                    if sub in ours:
+                        bound[a.asname or a.name] = sub
+                    if target in ours and package_of(target) != pkg and private(a.name):
+                        violations.append(f"{where(module, node.lineno)}: {module} imports {a.name} from {target}")
+            elif isinstance(node, ast.Import):
+                for a in node.names:
+                    if a.name in ours or a.name.split(".")[0] == ROOT:
+                        if a.asname:
+                            bound[a.asname] = a.name
+                        else:
+                            bound[a.name.split(".")[0]] = a.name.split(".")[0]
+        for node in ast.walk(tree(module)):
+            if not isinstance(node, ast.Attribute):
+                continue
+            chain = dotted(node)
+            if chain is None or chain[0] not in bound:
+                continue
+            # walk the chain while it names modules of ours; the next name is an attribute of that module
+            mod = bound[chain[0]]
+            k = 1
+            while k < len(chain) - 1 and f"{mod}.{chain[k]}" in ours:
+                mod = f"{mod}.{chain[k]}"
+                k += 1
+            if k == len(chain) - 1 and private(chain[k]) and package_of(mod) != pkg:
+                violations.append(f"{where(module, node.lineno)}: {module} uses {mod}.{chain[k]}")
+    assert not violations, report("reaches into another package's private names", sorted(set(violations)))
