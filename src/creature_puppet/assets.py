@@ -13,8 +13,8 @@ from pathlib import Path
 
 from .config import PuppetSpec
 from .core.character import Character
-from .core.design import DesignData
 from .core.motion import PerformerMotion
+from .design import DesignData
 from .io import assets as _io_assets
 from .io.assets import DEMO_SCHEME, EmbeddedAssets, default_data_root, resolve
 

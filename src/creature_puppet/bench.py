@@ -9,13 +9,13 @@ import resource
 import tempfile
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-import numpy as np
+if TYPE_CHECKING:
+    from .runtime.puppeteer import Performance
 
-from .io.performer import read_performer
-from .model import load_model, save_model
-from .runtime.puppeteer import Performance, Puppeteer, run_performance
-from .train import train
+# the library is imported by the functions, so that the command's parser (which reads the
+# defaults below) starts without numpy or scikit-learn
 
 #: What ``bench`` measures by default: the Fox spec and a CMU walk in none of its clips.
 DEFAULT_SPEC = Path("examples") / "fox.toml"
@@ -26,6 +26,10 @@ def _breakdown(perfs: list[Performance], recognised_every: int) -> dict[str, flo
     """Median microseconds per tick of each runtime stage (:attr:`Puppeteer.STAGES`), as the
     ticks themselves timed them; the recogniser's median over the ticks that classified a unit
     (every ``recognised_every``-th tick), as ``recognise_per_unit``."""
+    import numpy as np
+
+    from .runtime.puppeteer import Puppeteer
+
     st = np.concatenate([p.stage_s for p in perfs])
     out = {}
     for k, name in enumerate(Puppeteer.STAGES):
@@ -42,7 +46,13 @@ def _breakdown(perfs: list[Performance], recognised_every: int) -> dict[str, flo
 def run_bench(spec: str | Path = DEFAULT_SPEC, *, input_clip: str | Path = DEFAULT_INPUT,
               data_root: str | Path | None = None, repeats: int = 5) -> dict:
     """Measure everything ``creature-puppet bench`` reports; returns plain data."""
+    import numpy as np
+
     from .io.assets import resolve
+    from .io.performer import read_performer
+    from .model import load_model, save_model
+    from .runtime.puppeteer import run_performance
+    from .train import train
 
     t0 = time.perf_counter()
     model = train(spec, data_root=data_root)

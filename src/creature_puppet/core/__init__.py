@@ -1,5 +1,15 @@
-"""Core data model: conventions, quaternions, skeletons and FK, motions, characters, and the
-loaded design data of a spec (numpy only)."""
+"""Core data model (pipeline stage 0): conventions, quaternions, skeletons and forward kinematics,
+motions, the DOF table, characters.
+
+What lives here
+    :mod:`.conventions` (units, axes, the 15 performer joints), :mod:`.quat` (wxyz, batched),
+    :mod:`.skeleton`, :mod:`.motion` (performer and character motions, DOF tables),
+    :mod:`.character`, :mod:`.steps` (the designed-step rule), :mod:`.errors` (:class:`InputError`). Struct of arrays, batch axes first.
+
+What it may import
+    numpy and the standard library only; no other package of ``creature_puppet`` (every other
+    stage imports core).
+"""
 
 from . import quat
 from .character import Character, SkinnedMesh
@@ -13,7 +23,6 @@ from .conventions import (
     PERFORMER_PARENTS,
     REFERENCE_HEIGHT_M,
 )
-from .design import DesignData
 from .errors import InputError
 from .motion import (
     CharacterMotion,
@@ -36,7 +45,6 @@ __all__ = [
     "REFERENCE_HEIGHT_M",
     "Character",
     "CharacterMotion",
-    "DesignData",
     "DofTable",
     "InputError",
     "PerformerMotion",

@@ -14,6 +14,7 @@ What lives here:
   (``load_design_data``, ``resolve``, ``default_data_root``); ``demo:`` names need an
   embedded-asset provider, which :mod:`creature_puppet.assets` passes.
 * :mod:`~creature_puppet.io.files` — atomic writes and ``plain_json``.
+* :mod:`~creature_puppet.io.info` — the facts ``info`` prints about a file.
 
 Imports: :mod:`creature_puppet.core`, numpy, the standard library, pygltflib (only when
 writing glTF) and the package version; the spec types of :mod:`creature_puppet.config` for

@@ -18,9 +18,9 @@ from urllib.parse import parse_qsl
 import numpy as np
 
 from ..core.character import Character
-from ..core.design import DesignData
 from ..core.errors import InputError
 from ..core.motion import DofTable, PerformerMotion
+from ..design import DesignData
 
 if TYPE_CHECKING:  # io imports core only; the spec is read by attribute
     from ..config import PuppetSpec

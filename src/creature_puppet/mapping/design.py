@@ -13,9 +13,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..config import Parameters
-from ..core.design import DesignData
 from ..core.motion import DofTable, PerformerMotion
 from ..core.skeleton import Skeleton
+from ..design import DesignData
 from ..features.cycles import (
     character_cycle_samples,
     character_period_frames,

@@ -25,9 +25,9 @@ import numpy as np
 
 from ..core import quat
 from ..core.conventions import PERFORMER_INDEX, PERFORMER_JOINTS
-from ..core.design import DesignData
 from ..core.motion import heading_from_positions
 from ..core.skeleton import Skeleton, joint_chains
+from ..design import DesignData
 from ..features.cycles import performer_cycle
 from .design import character_cycle
 

@@ -1,9 +1,16 @@
-"""The puppetry phase: the live runtime that turns performer frames into creature poses.
+"""The puppetry phase (pipeline stage 3): the live runtime that turns performer frames into
+creature poses, tick by tick.
 
-:mod:`.stages` holds the stages of one tick (performer input, pose source, recogniser, graph
-player, compositor, root motion), :mod:`.puppeteer` the :class:`Puppeteer` that composes them
-and the recorded-performance helpers. May import ``core``, ``features``, ``mapping``,
-``classify`` and ``graph``; never ``io``, ``outputs`` or ``evaluation``.
+What lives here
+    :mod:`.stages` (the stages of one tick: performer input, pose source, recogniser, graph
+    player, compositor, root motion), :mod:`.puppeteer` (:class:`Puppeteer`, which composes
+    them, :class:`PuppetState`, :func:`run_performance`, :func:`drive`), :mod:`.summary` (a
+    performance as one line of text).
+
+What it may import
+    numpy, threadpoolctl and the stages below it: :mod:`creature_puppet.core`, ``features``,
+    ``mapping``, ``classify``, ``graph`` (and ``config``). It takes a loaded model; not io,
+    outputs, evaluation, cli or any plotting package.
 """
 
 from ..core.conventions import NON_CYCLIC

@@ -31,11 +31,11 @@ from ..core.conventions import N_PERFORMER_JOINTS, PERFORMER_INDEX, PERFORMER_RO
 from ..core.motion import heading_from_positions, upright_height
 from ..features.online import FeatureEvaluator
 from ..features.pose import reference_scale
-from ..graph.motion_graph import next_vertex, start_vertex
+from ..graph import next_vertex, start_vertex
 
 if TYPE_CHECKING:
     from ..classify.classifier import MotionClassifier
-    from ..graph.motion_graph import MotionGraph
+    from ..graph import MotionGraph
     from ..mapping.protocol import PoseMapper
 
 __all__ = ["Compositor", "ConstantPose", "GraphPlayer", "PerformerInput", "PoseSource", "PoseStage", "Recogniser",
@@ -254,7 +254,7 @@ class UnitRecogniser:
 
 class GraphPlayer:
     """Plays the motion graph one frame per tick; at the end of a vertex it takes the successor
-    :func:`~creature_puppet.graph.motion_graph.next_vertex` picks for the recognised motion.
+    :func:`~creature_puppet.graph.next_vertex` picks for the recognised motion.
 
     Attributes
     ----------

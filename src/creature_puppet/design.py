@@ -12,11 +12,11 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .character import Character
-from .motion import CharacterMotion, DofTable, PerformerMotion
+from .core.character import Character
+from .core.motion import CharacterMotion, DofTable, PerformerMotion
 
-if TYPE_CHECKING:  # config imports core, so the spec types are named for annotations only
-    from ..config import CyclicPair, PuppetSpec
+if TYPE_CHECKING:
+    from .config import CyclicPair, PuppetSpec
 
 __all__ = ["DesignData"]
 
