@@ -693,6 +693,10 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--out", default="out/demo", metavar="DIR", help="output folder (default: out/demo)")
     p.set_defaults(func=cmd_demo)
+
+    from . import live_cli
+
+    live_cli.register(sub)
     return parser
 
 

@@ -45,6 +45,22 @@ from typing import Any
 from .core.conventions import DEFAULT_FPS, PERFORMER_JOINTS
 from .core.errors import InputError
 
+#: The 55 Unity HumanBodyBones names a [vmc] table may map to (Unity's enum, LastBone excluded).
+HUMAN_BODY_BONES: tuple[str, ...] = (
+    "Hips", "LeftUpperLeg", "RightUpperLeg", "LeftLowerLeg", "RightLowerLeg", "LeftFoot", "RightFoot",
+    "Spine", "Chest", "UpperChest", "Neck", "Head", "LeftShoulder", "RightShoulder", "LeftUpperArm",
+    "RightUpperArm", "LeftLowerArm", "RightLowerArm", "LeftHand", "RightHand", "LeftToes", "RightToes",
+    "LeftEye", "RightEye", "Jaw",
+    "LeftThumbProximal", "LeftThumbIntermediate", "LeftThumbDistal", "LeftIndexProximal",
+    "LeftIndexIntermediate", "LeftIndexDistal", "LeftMiddleProximal", "LeftMiddleIntermediate",
+    "LeftMiddleDistal", "LeftRingProximal", "LeftRingIntermediate", "LeftRingDistal", "LeftLittleProximal",
+    "LeftLittleIntermediate", "LeftLittleDistal",
+    "RightThumbProximal", "RightThumbIntermediate", "RightThumbDistal", "RightIndexProximal",
+    "RightIndexIntermediate", "RightIndexDistal", "RightMiddleProximal", "RightMiddleIntermediate",
+    "RightMiddleDistal", "RightRingProximal", "RightRingIntermediate", "RightRingDistal", "RightLittleProximal",
+    "RightLittleIntermediate", "RightLittleDistal",
+)  # fmt: skip
+
 
 @dataclass(frozen=True)
 class MappingWeights:
@@ -85,6 +101,12 @@ class Parameters:
     """``"feature"`` (the thesis's feature mapping) or ``"svr"`` (support-vector regression)"""
     performer_range_percentile: float = 0.0
     """performer feature ranges are taken between this percentile and 100 minus it (0: min and max, as the thesis; raise it for noisy sensors)"""
+    filter_min_cutoff_hz: float | None = None
+    """live One Euro filter: cutoff of a still joint, Hz (None: creature_puppet.runtime.filter's default)"""
+    filter_beta: float | None = None
+    """live One Euro filter: cutoff increase per metre per second of speed (None: the default)"""
+    filter_d_cutoff_hz: float | None = None
+    """live One Euro filter: cutoff of the speed estimate, Hz (None: the default)"""
 
 
 @dataclass(frozen=True)
@@ -119,6 +141,8 @@ class PuppetSpec:
     parameters: Parameters = field(default_factory=Parameters)
     name: str = ""
     source: str = ""
+    vmc_bones: dict[str, str] = field(default_factory=dict)
+    """``[vmc] bones``: character joint -> Unity HumanBodyBones name, for the VMC live stream"""
 
     def tags_for(self, joint_names: tuple[str, ...] | list[str]) -> dict[str, tuple[str, ...]]:
         """Performer markers of every joint that a tag pattern matches (exact names first,
@@ -225,7 +249,8 @@ def _parameters(table: dict, path: Path) -> Parameters:
 def parse_spec(doc: dict, path: str | Path = "<spec>") -> PuppetSpec:
     """Validate a parsed TOML document into a :class:`PuppetSpec`; errors name the key."""
     path = Path(path)
-    _check_unknown(doc, {"name", "character", "tags", "cyclic", "range_of_motion", "non_cyclic", "parameters"}, path, "")
+    _check_unknown(doc, {"name", "character", "tags", "cyclic", "range_of_motion", "non_cyclic", "parameters", "vmc"},
+                   path, "")
     ch = _require(doc, "character", dict, path, "")
     _check_unknown(ch, {"file"}, path, "character.")
     character = _require(ch, "file", str, path, "character.")
@@ -293,7 +318,27 @@ def parse_spec(doc: dict, path: str | Path = "<spec>") -> PuppetSpec:
         non_cyclic=_clip_list(non_cyclic_doc.get("performer", []), path, "non_cyclic.performer"),
         parameters=_parameters(params, path),
         source=str(path),
+        vmc_bones=_vmc(doc.get("vmc", {}), path),
     )
+
+
+def _vmc(table: Any, path: Path) -> dict[str, str]:
+    """The optional ``[vmc]`` table: ``bones = {JOINT = "HumanBodyBonesName", ...}``."""
+    if not isinstance(table, dict):
+        raise InputError("must be a table", path, field="vmc")
+    _check_unknown(table, {"bones"}, path, "vmc.")
+    bones = table.get("bones", {})
+    if not isinstance(bones, dict):
+        raise InputError("must be a table {JOINT = \"HumanBodyBonesName\"}", path, field="vmc.bones")
+    seen: dict[str, str] = {}
+    for joint, human in bones.items():
+        if not isinstance(human, str) or human not in HUMAN_BODY_BONES:
+            raise InputError(f"must be a Unity HumanBodyBones name (e.g. Hips, Spine, LeftUpperArm), got {human!r}",
+                             path, field=f"vmc.bones.{joint}")
+        if human in seen:
+            raise InputError(f"{human!r} is already mapped from {seen[human]!r}", path, field=f"vmc.bones.{joint}")
+        seen[human] = joint
+    return dict(bones)
 
 
 def load_spec(path: str | Path) -> PuppetSpec:

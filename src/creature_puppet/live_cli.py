@@ -1,0 +1,197 @@
+"""The live commands of ``creature-puppet``: ``live`` (a source in, the creature out, every tick)
+and ``send`` (replay a recording into a ``udp://`` source). :func:`register` adds them to the
+command's sub-parsers."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import signal
+import sys
+import threading
+from pathlib import Path
+
+from .core.errors import InputError
+
+
+def _add_performer_options(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("BVH performer options (file sources)")
+    g.add_argument("--joint-map", metavar="NAME|FILE",
+                   help="joint map to the 15 performer joints: a built-in name or a TOML/JSON file; default: detect")
+    g.add_argument("--scale", type=float, metavar="M_PER_UNIT", help="metres per file unit (default: detect)")
+    g.add_argument("--up", metavar="AXIS", help="the file's up axis: y, z, -y, ... (default: detect)")
+
+
+def _filter_params(args: argparse.Namespace, model):
+    from .runtime.filter import DEFAULT_BETA, DEFAULT_D_CUTOFF_HZ, DEFAULT_MIN_CUTOFF_HZ, OneEuroParameters
+
+    p = model.parameters
+
+    def pick(flag, field, default):
+        if flag is not None:
+            return flag
+        v = getattr(p, field, None)
+        return default if v is None else v
+
+    try:
+        return OneEuroParameters(min_cutoff_hz=pick(args.min_cutoff, "filter_min_cutoff_hz", DEFAULT_MIN_CUTOFF_HZ),
+                                 beta=pick(args.beta, "filter_beta", DEFAULT_BETA),
+                                 d_cutoff_hz=pick(args.d_cutoff, "filter_d_cutoff_hz", DEFAULT_D_CUTOFF_HZ),
+                                 enabled=not args.no_filter)
+    except ValueError as e:
+        raise InputError(str(e)) from None
+
+
+def cmd_live(args: argparse.Namespace) -> int:
+    from .model import load_model
+    from .outputs.osc import VMC_PORT, CreatureOscSink, VmcSink, parse_host_port
+    from .outputs.record import Recorder
+    from .runtime import Puppeteer
+    from .runtime.live import LiveLoop, LiveParameters, format_summary
+    from .runtime.sources import FileSource, open_source
+
+    model = load_model(args.model)
+    source = open_source(args.source, joint_map=args.joint_map, scale=args.scale, up=args.up)
+    sinks = []
+    try:
+        for target in args.osc or []:
+            sinks.append(CreatureOscSink(model, *parse_host_port(target)))
+        for target in args.vmc or []:
+            sinks.append(VmcSink(model, *parse_host_port(target, VMC_PORT)))
+        if args.record or args.bvh:
+            for path, suffix in ((args.record, ".glb"), (args.bvh, ".bvh")):
+                if path is not None and Path(path).suffix.lower() != suffix:
+                    raise InputError(f"expected a {suffix} file", path)
+            sinks.append(Recorder(model, glb=args.record, bvh=args.bvh))
+        height = args.height
+        if height is None and isinstance(source, FileSource):
+            height = source.performer_height_m  # as `run` does: a recorded clip is its own calibration
+        puppeteer = Puppeteer(model, performer_height_m=height)
+        params = LiveParameters(filter=_filter_params(args, model), hold_after_s=args.hold_after,
+                                restart_after_s=args.restart_after)
+    except BaseException:
+        source.close()
+        for s in sinks:
+            s.close()
+        raise
+    loop = LiveLoop(puppeteer, source, sinks, params=params)
+    say = (lambda _m: None) if args.quiet else (lambda m: print(m, file=sys.stderr, flush=True))
+    if hasattr(source, "address"):
+        say(f"listening on udp://{source.address[0]}:{source.address[1]}")
+    say(f"{model.name}: {source.describe()}")
+    for s in sinks:
+        say(f"  -> {s.describe()}")
+    f = params.filter
+    say("  One Euro filter: " + (f"min_cutoff {f.min_cutoff_hz:g} Hz, beta {f.beta:g}, d_cutoff {f.d_cutoff_hz:g} Hz"
+                                  if f.enabled else "off"))
+    say("Ctrl-C stops" + (f", or after {args.duration:g} s" if args.duration else ""))
+    previous = None
+    if threading.current_thread() is threading.main_thread():
+        previous = signal.signal(signal.SIGINT, lambda *_: loop.stop())
+    try:
+        summary = loop.run(duration_s=args.duration)
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGINT, previous)
+    summary["sinks"] = {type(s).__name__: s.counters for s in sinks}
+    print(format_summary(summary))
+    for s in sinks:
+        for path in getattr(s, "written", []):
+            print(f"wrote {path}")
+    if args.stats:
+        from .io.files import atomic_write
+
+        doc = {"format": "creature-puppet/live-stats", "version": 1, "model": model.name, "source": args.source,
+               **summary, "samples_ms": loop.ring.samples()}
+        with atomic_write(args.stats) as fh:
+            json.dump(doc, fh, indent=1)
+        print(f"wrote {args.stats}")
+    return 0
+
+
+def cmd_send(args: argparse.Namespace) -> int:
+    from .io.performer import read_performer
+    from .runtime.sources import parse_udp_url, send_performer
+
+    host, port = parse_udp_url(args.to)
+    motion = read_performer(args.file, joint_map=args.joint_map, scale=args.scale, up=args.up)
+    faults = [f for f in (args.faults or "").split(",") if f]
+    stop = threading.Event()
+    previous = None
+    if threading.current_thread() is threading.main_thread():
+        previous = signal.signal(signal.SIGINT, lambda *_: stop.set())
+    rate = args.rate or motion.fps
+    print(f"sending {args.file} ({motion.n_frames} frames at {motion.fps:g} fps) to udp://{host}:{port} "
+          f"at {rate:g} Hz as {args.format}{', looped' if args.loop else ''}", file=sys.stderr, flush=True)
+    try:
+        counts = send_performer(motion, host, port, rate_hz=rate, loop=args.loop, fmt=args.format,
+                                duration_s=args.duration, faults=faults, stop=stop)
+    except ValueError as e:
+        raise InputError(str(e)) from None
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGINT, previous)
+    print(json.dumps(counts) if args.json else ", ".join(f"{k} {v}" for k, v in counts.items() if v or k == "sent"))
+    return 0
+
+
+def register(sub) -> None:
+    """Add the ``live`` and ``send`` commands to an argparse sub-parsers object."""
+    from .runtime.filter import DEFAULT_BETA, DEFAULT_D_CUTOFF_HZ, DEFAULT_MIN_CUTOFF_HZ
+    from .runtime.live import LiveParameters
+    from .runtime.sources import FAULTS
+
+    d = LiveParameters()
+    p = sub.add_parser(
+        "live",
+        help="puppet the creature live from a source and stream it out (OSC, VMC) and/or record it",
+        description="Run the live loop: performer frames from SRC (file:PATH[?loop=1&speed=1.0] played at its own "
+        "pace, or udp://HOST:PORT receiving JSON or OSC frames), repaired (missing joints held, gaps held, long gaps "
+        "restart the unit buffer, duplicate/late/out-of-order/malformed packets dropped and counted), One Euro "
+        "filtered, resampled by their timestamps to the model's rate, through the runtime; every output tick goes "
+        "to each sink. Stops on Ctrl-C, --duration or the end of a file source, writes the recordings and prints "
+        "the counts and latencies.",
+    )
+    p.add_argument("model", help="a .puppet model file (creature-puppet train)")
+    p.add_argument("--source", required=True, metavar="SRC",
+                   help="file:PATH[?loop=1&speed=1.0] or udp://HOST:PORT (port 0: any free port, printed)")
+    p.add_argument("--osc", action="append", metavar="HOST:PORT",
+                   help="send the /creature/* OSC stream there (repeatable)")
+    p.add_argument("--vmc", action="append", metavar="HOST[:PORT]",
+                   help="send the VMC protocol there (default port 39539; needs the spec's [vmc] bone map; repeatable)")
+    p.add_argument("--record", metavar="OUT.glb", help="write the session as the creature's animation on stop")
+    p.add_argument("--bvh", metavar="OUT.bvh", help="write the session's animation as BVH on stop")
+    p.add_argument("--stats", metavar="FILE.json", help="write counts, latency summaries and raw per-tick samples")
+    p.add_argument("--duration", type=float, metavar="S", help="stop after S seconds (wall time)")
+    p.add_argument("--height", type=float, metavar="M", help="the performer's upright head height over the feet "
+                   "(default: a file source's own; otherwise from the first frames' leg length)")
+    g = p.add_argument_group("jitter filter (One Euro; defaults: the spec's [parameters] filter_*, else measured)")
+    g.add_argument("--no-filter", action="store_true", help="feed the frames unfiltered")
+    g.add_argument("--min-cutoff", type=float, metavar="HZ", help=f"cutoff of a still joint (default {DEFAULT_MIN_CUTOFF_HZ:g})")
+    g.add_argument("--beta", type=float, metavar="B", help=f"cutoff increase per m/s of speed (default {DEFAULT_BETA:g})")
+    g.add_argument("--d-cutoff", type=float, metavar="HZ", help=f"cutoff of the speed estimate (default {DEFAULT_D_CUTOFF_HZ:g})")
+    g = p.add_argument_group("stream faults")
+    g.add_argument("--hold-after", type=float, default=d.hold_after_s, metavar="S",
+                   help=f"no frame for S seconds: keep ticking with the last pose held (default {d.hold_after_s:g})")
+    g.add_argument("--restart-after", type=float, default=d.restart_after_s, metavar="S",
+                   help=f"a gap over S seconds restarts the unit buffer and graph walk (default {d.restart_after_s:g})")
+    p.add_argument("-q", "--quiet", action="store_true", help="no start-up lines on stderr")
+    _add_performer_options(p)
+    p.set_defaults(func=cmd_live)
+
+    p = sub.add_parser(
+        "send",
+        help="replay a performer recording into a udp:// live source",
+        description="Send a performer file (BVH, 15-joint JSON/CSV, Kinect v1) frame by frame as UDP datagrams "
+        "(JSON {\"t\", \"joints\"} or OSC /performer/frame) at real-time pace: the example bridge for a tracker.",
+    )
+    p.add_argument("file", help="a performer file: .bvh, .json or .csv")
+    p.add_argument("--to", required=True, metavar="udp://HOST:PORT", help="the live source")
+    p.add_argument("--rate", type=float, metavar="HZ", help="frames per second (resampled; default: the file's rate)")
+    p.add_argument("--loop", action="store_true", help="start over at the end (until Ctrl-C or --duration)")
+    p.add_argument("--duration", type=float, metavar="S", help="stop after S seconds of stream")
+    p.add_argument("--format", choices=("json", "osc"), default="json", help="datagram format (default json)")
+    p.add_argument("--faults", metavar="LIST", help=f"inject stream faults, comma-separated: {', '.join(FAULTS)}")
+    p.add_argument("--json", action="store_true", help="print the counts as JSON")
+    _add_performer_options(p)
+    p.set_defaults(func=cmd_send)

@@ -1,0 +1,113 @@
+"""The One Euro filter (Casiez, Roussel and Vogel, CHI 2012) on the incoming performer joints,
+vectorised over all 45 coordinates of a frame.
+
+Each coordinate is low-pass filtered with a cutoff that rises with its own (filtered) speed:
+``cutoff = min_cutoff_hz + beta * |dx/dt|``. A still joint is smoothed hard (jitter removed),
+a fast one barely (little lag). The time step comes from the frames' timestamps, so a jittery
+or bursty source is filtered by its real intervals.
+
+The defaults (:data:`DEFAULT_MIN_CUTOFF_HZ`, :data:`DEFAULT_BETA`, :data:`DEFAULT_D_CUTOFF_HZ`)
+were chosen by measurement on real clips with sensor-like noise added:
+``python tools/one_euro_tuning.py`` (see docs/live_filter.md).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+#: Cutoff of a still joint, Hz (chosen by tools/one_euro_tuning.py).
+DEFAULT_MIN_CUTOFF_HZ: float = 1.5
+#: Cutoff increase per metre per second of joint speed (chosen by tools/one_euro_tuning.py).
+DEFAULT_BETA: float = 0.5
+#: Cutoff of the speed estimate, Hz (Casiez et al.'s usual 1 Hz).
+DEFAULT_D_CUTOFF_HZ: float = 1.0
+
+
+@dataclass(frozen=True)
+class OneEuroParameters:
+    """One Euro filter settings; ``enabled=False`` passes frames through unchanged."""
+
+    min_cutoff_hz: float = DEFAULT_MIN_CUTOFF_HZ
+    """cutoff of a still coordinate, Hz"""
+    beta: float = DEFAULT_BETA
+    """cutoff increase per (metre per second) of speed"""
+    d_cutoff_hz: float = DEFAULT_D_CUTOFF_HZ
+    """cutoff of the speed estimate, Hz"""
+    enabled: bool = True
+    """filter at all"""
+
+    def __post_init__(self) -> None:
+        if self.min_cutoff_hz <= 0 or self.d_cutoff_hz <= 0 or self.beta < 0:
+            raise ValueError(f"One Euro: min_cutoff_hz and d_cutoff_hz must be > 0 and beta >= 0, got "
+                             f"{self.min_cutoff_hz}, {self.d_cutoff_hz}, {self.beta}")
+
+
+class OneEuroFilter:
+    """A One Euro filter over arrays of a fixed shape (a performer frame: (15, 3)).
+
+    Parameters
+    ----------
+    shape : shape of one sample, e.g. (15, 3).
+    params : OneEuroParameters
+
+    Examples
+    --------
+    >>> f = OneEuroFilter((15, 3), OneEuroParameters())
+    >>> y = f(frame, t)   # doctest: +SKIP
+    """
+
+    def __init__(self, shape: tuple[int, ...], params: OneEuroParameters | None = None):
+        self.shape = tuple(shape)
+        self.params = params or OneEuroParameters()
+        self._x = np.zeros(self.shape)
+        self._dx = np.zeros(self.shape)
+        self._cut = np.zeros(self.shape)
+        self._tmp = np.zeros(self.shape)
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the history: the next sample passes through unchanged."""
+        self._t: float | None = None
+
+    def __call__(self, x: np.ndarray, t: float) -> np.ndarray:
+        """Filter one sample ``x`` (of ``shape``) taken at ``t`` seconds (increasing); returns a
+        new array. Samples at a time not after the previous one pass through and restart the filter."""
+        x = np.asarray(x, dtype=float)
+        if x.shape != self.shape:
+            raise ValueError(f"One Euro: expected a sample of shape {self.shape}, got {x.shape}")
+        p = self.params
+        if not p.enabled:
+            return x.copy()
+        if self._t is None or t <= self._t:
+            self._t = t
+            self._x[:] = x
+            self._dx[:] = 0.0
+            return x.copy()
+        dt = t - self._t
+        self._t = t
+        # speed, low-passed at d_cutoff
+        a_d = 1.0 / (1.0 + 1.0 / (2.0 * math.pi * p.d_cutoff_hz * dt))
+        np.subtract(x, self._x, out=self._tmp)
+        self._tmp /= dt
+        self._dx += a_d * (self._tmp - self._dx)
+        # per-coordinate cutoff and smoothing factor
+        np.abs(self._dx, out=self._cut)
+        self._cut *= p.beta
+        self._cut += p.min_cutoff_hz
+        # alpha = 1 / (1 + tau / dt), tau = 1 / (2 pi cutoff)
+        self._cut *= 2.0 * math.pi * dt
+        alpha = self._cut / (1.0 + self._cut)
+        self._x += alpha * (x - self._x)
+        return self._x.copy()
+
+    def filter_clip(self, positions: np.ndarray, times: np.ndarray) -> np.ndarray:
+        """Filter a whole clip (n_frames, *shape) taken at ``times`` (n_frames,) from a fresh state
+        (the same result as calling the filter frame by frame)."""
+        self.reset()
+        out = np.empty_like(np.asarray(positions, dtype=float))
+        for k in range(out.shape[0]):
+            out[k] = self(positions[k], float(times[k]))
+        return out

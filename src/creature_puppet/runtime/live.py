@@ -1,0 +1,372 @@
+"""The live loop: a source of performer frames in, the creature's pose out to sinks, every tick.
+
+::
+
+    source (file at pace | udp)  ->  repair  ->  One Euro  ->  resample  ->  Puppeteer.step  ->  sinks
+         reader thread + queue        (this loop's thread owns the runtime)               each non-blocking
+
+One thread (the caller of :meth:`LiveLoop.run`) owns the :class:`Puppeteer`. Time comes from the
+source: each frame carries its capture time and the loop resamples the stream onto the
+runtime's internal grid (``t0 + k / fps``) by those timestamps, so jitter and bursts do not
+change the result, and steps the runtime exactly once per grid time: one *output tick* per
+internal tick, each handed to every sink.
+
+Stream faults keep the output going, and every repair is counted (:attr:`LiveLoop.counters`):
+
+* a joint that is NaN or marked invalid is *held* at its last good offset from the torso (or its
+  last good position if the torso is missing too): ``joints_held``, ``frames_repaired``; frames
+  before every joint has been seen once, or with no valid joint, are dropped (``incomplete``);
+* a frame with the same time as the previous one is dropped (``duplicate``), an earlier one too
+  (``out_of_order``), as is one whose time the loop has already filled by holding (``late``);
+* when no frame arrives for ``hold_after_s`` the loop keeps ticking on the source clock (mapped
+  to ``perf_counter`` by the smallest arrival delay seen, ``hold_after_s`` behind) with the last
+  pose held (``held_ticks``); when frames come back the stream resumes from the held pose (the
+  ticks between the held ones and the new frame come at once);
+* a gap longer than ``restart_after_s`` between two frames (or a jump back in time by more than
+  that: a sender that restarted) restarts the runtime (:meth:`Puppeteer.reset`: the unit buffer
+  and the graph walk start over, the performer calibration is kept) and the filter
+  (``restarts``).
+
+Latency per output tick, kept in a ring (:class:`LatencyRing`) and summarised as median / p99 /
+max: ``queue`` (frame arrival -> picked up by this thread), ``compute`` (-> runtime state ready),
+``output`` (-> last sink handed its packet), ``latency`` (arrival -> output sent, the sum) and
+``wait_resample`` (source time between the grid time and the frame that completed it). The unit
+buffer adds a fixed label delay of ``unit_frames / fps`` (reported as ``unit_buffer_s``).
+
+Stop is one path: :meth:`LiveLoop.stop` (Ctrl-C in the command line), ``duration_s`` or a
+source that ends all leave the loop, which then closes the source and every sink (recorders
+write their files there) and returns :meth:`LiveLoop.summary`.
+
+A sink is any object with ``send(tick: LiveTick) -> None`` (never blocking) and
+``close() -> None``; see :mod:`creature_puppet.outputs.osc` and :mod:`creature_puppet.outputs.record`.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..core.conventions import N_PERFORMER_JOINTS, PERFORMER_INDEX
+from .filter import OneEuroFilter, OneEuroParameters
+from .puppeteer import Puppeteer, PuppetState
+
+_TORSO = PERFORMER_INDEX["torso"]
+
+
+@dataclass(frozen=True)
+class LiveParameters:
+    """Settings of the live loop (filter and stream-fault repair)."""
+
+    filter: OneEuroParameters = field(default_factory=OneEuroParameters)
+    """the jitter filter on the incoming joints"""
+    hold_after_s: float = 0.2
+    """no frame for this long (wall time): keep ticking with the last pose held, seconds"""
+    restart_after_s: float = 1.0
+    """a gap longer than this (source time) restarts the runtime's unit buffer, seconds"""
+    ring_ticks: int = 1 << 16
+    """latency samples kept (the most recent ticks)"""
+
+    def __post_init__(self) -> None:
+        if self.hold_after_s <= 0 or self.restart_after_s <= 0 or self.ring_ticks < 1:
+            raise ValueError("hold_after_s and restart_after_s must be > 0 and ring_ticks >= 1")
+
+
+@dataclass(frozen=True, eq=False)
+class LiveTick:
+    """What every sink receives on an output tick (arrays are valid during ``send`` only: copy
+    what you keep).
+
+    Attributes
+    ----------
+    index : int — output tick number since the loop started (0, 1, ...).
+    state : PuppetState — the runtime's tick (DOFs, root, label, vertex, per-DOF graph weight).
+    local_rotations : ndarray of shape (n_joints, 4), wxyz — every bone's local rotation, the
+        root travel and facing applied to the root joints (:meth:`Puppeteer.local_pose`).
+    local_translations : ndarray of shape (n_joints, 3) — every bone's local translation.
+    performer : ndarray of shape (15, 3) — the (repaired, filtered) performer frame fed.
+    source_time_s : float — the tick's time on the source clock.
+    held : bool — no fresh input: the tick holds the last performer pose.
+    restarted : bool — the runtime restarted on this tick (after a long gap).
+    """
+
+    index: int
+    state: PuppetState
+    local_rotations: np.ndarray
+    local_translations: np.ndarray
+    performer: np.ndarray
+    source_time_s: float
+    held: bool
+    restarted: bool
+
+
+class LatencyRing:
+    """Per-tick timings, the latest ``size`` ticks, in preallocated arrays (seconds; NaN where a
+    tick had no input frame, e.g. a held tick)."""
+
+    NAMES = ("latency", "queue", "compute", "output", "wait_resample")
+
+    def __init__(self, size: int):
+        self.size = int(size)
+        self.data = np.full((len(self.NAMES), self.size), np.nan)
+        self.count = 0
+
+    def add(self, values: tuple[float, float, float, float, float]) -> None:
+        self.data[:, self.count % self.size] = values
+        self.count += 1
+
+    def summary(self) -> dict[str, dict[str, float]]:
+        """Per measure: ``n``, ``median_ms``, ``p99_ms``, ``max_ms`` over the kept ticks."""
+        kept = self.data[:, : min(self.count, self.size)]
+        out = {}
+        for name, row in zip(self.NAMES, kept, strict=True):
+            row = row[np.isfinite(row)]
+            if row.size:
+                out[name] = {"n": int(row.size), "median_ms": round(float(np.median(row)) * 1e3, 4),
+                             "p99_ms": round(float(np.percentile(row, 99)) * 1e3, 4),
+                             "max_ms": round(float(row.max()) * 1e3, 4)}
+            else:
+                out[name] = {"n": 0}
+        return out
+
+    def samples(self) -> dict[str, list[float]]:
+        """The kept raw samples per measure, oldest first, milliseconds."""
+        n = min(self.count, self.size)
+        start = self.count % self.size if self.count > self.size else 0
+        order = (np.arange(n) + start) % self.size
+        return {name: [round(float(v) * 1e3, 5) for v in self.data[i, order]] for i, name in enumerate(self.NAMES)}
+
+
+class LiveLoop:
+    """Drive a :class:`Puppeteer` from a source and hand every output tick to the sinks.
+
+    Parameters
+    ----------
+    puppeteer : Puppeteer — owned by the thread that calls :meth:`run`.
+    source : a source (see :mod:`creature_puppet.runtime.sources`).
+    sinks : list of objects with ``send(LiveTick)`` and ``close()``.
+    params : LiveParameters
+    """
+
+    COUNTERS = ("frames_in", "frames_used", "duplicate", "out_of_order", "late", "incomplete", "frames_repaired",
+                "joints_held", "held_ticks", "restarts", "ticks")
+
+    def __init__(self, puppeteer: Puppeteer, source, sinks=(), *, params: LiveParameters | None = None):
+        self.puppeteer = puppeteer
+        self.source = source
+        self.sinks = list(sinks)
+        self.params = params or LiveParameters()
+        self.dt = 1.0 / float(puppeteer.model.parameters.fps)
+        self.unit_frames = int(puppeteer.model.parameters.unit_frames)
+        self.filter = OneEuroFilter((N_PERFORMER_JOINTS, 3), self.params.filter)
+        self.ring = LatencyRing(self.params.ring_ticks)
+        self.counters: dict[str, int] = dict.fromkeys(self.COUNTERS, 0)
+        self.labels: dict[str, int] = {}
+        self._stop = threading.Event()
+        self._last_good = np.zeros((N_PERFORMER_JOINTS, 3))
+        self._seen = np.zeros(N_PERFORMER_JOINTS, dtype=bool)
+        self._rel = np.zeros((N_PERFORMER_JOINTS, 3))  # each joint's last good offset from the torso
+        self._rel_seen = np.zeros(N_PERFORMER_JOINTS, dtype=bool)
+        self._frame = np.zeros((N_PERFORMER_JOINTS, 3))
+        self._interp = np.zeros((N_PERFORMER_JOINTS, 3))
+        self.wall_s = 0.0
+        self.stop_reason = ""
+        self._restart_stream()
+
+    # ------------------------------------------------------------------ control
+    def stop(self) -> None:
+        """Ask the loop to stop (thread- and signal-safe); :meth:`run` returns after its tick."""
+        self._stop.set()
+
+    def _restart_stream(self) -> None:
+        self._prev_t: float | None = None  # time of the last frame fed to the resampler (real or held)
+        self._prev = np.zeros((N_PERFORMER_JOINTS, 3))
+        self._last_real_t: float | None = None
+        self._last_arrival = 0.0
+        self._offset = np.inf  # perf_counter - source time, smallest seen
+        self._next_t = 0.0
+        self._last_tick = -1
+        self.filter.reset()
+
+    # ------------------------------------------------------------------ run
+    def run(self, duration_s: float | None = None) -> dict:
+        """Run until :meth:`stop`, ``duration_s`` seconds (wall time) or the end of the source;
+        then close the source and the sinks and return :meth:`summary`."""
+        src = self.source
+        t_start = time.perf_counter()
+        deadline = None if duration_s is None else t_start + float(duration_s)
+        self.stop_reason = "stopped"
+        src.start()
+        try:
+            while not self._stop.is_set():
+                now = time.perf_counter()
+                if deadline is not None and now >= deadline:
+                    self.stop_reason = "duration"
+                    break
+                wait = min(self.dt, 0.05) if deadline is None else max(0.0, min(self.dt, 0.05, deadline - now))
+                frame = src.get(wait)
+                if frame is not None:
+                    self._on_frame(frame, time.perf_counter())
+                elif src.ended:
+                    self.stop_reason = "source ended"
+                    break
+                else:
+                    self._maybe_hold(time.perf_counter())
+        finally:
+            self.wall_s = time.perf_counter() - t_start
+            src.close()
+            for s in self.sinks:
+                s.close()
+        return self.summary()
+
+    # ------------------------------------------------------------------ frames
+    def _repair(self, joints: np.ndarray, valid: np.ndarray) -> bool:
+        """Fill self._frame from a frame; False when it cannot be used."""
+        c = self.counters
+        ok = valid & np.isfinite(joints).all(axis=1)
+        if not ok.any():
+            c["incomplete"] += 1
+            return False
+        if not (self._seen | ok).all():
+            self._seen |= ok
+            self._last_good[ok] = joints[ok]
+            c["incomplete"] += 1
+            return False
+        f = self._frame
+        f[ok] = joints[ok]
+        bad = ~ok
+        if ok[_TORSO]:
+            self._rel[ok] = joints[ok] - joints[_TORSO]
+            self._rel_seen |= ok
+        if bad.any():
+            # hold a missing joint at its last offset from the torso (if both are known), else in place
+            rel = bad & self._rel_seen if ok[_TORSO] else np.zeros_like(bad)
+            f[rel] = self._rel[rel] + joints[_TORSO]
+            f[bad & ~rel] = self._last_good[bad & ~rel]
+            c["joints_held"] += int(bad.sum())
+            c["frames_repaired"] += 1
+        self._last_good[ok] = joints[ok]
+        self._seen |= ok
+        return True
+
+    def _on_frame(self, frame, picked_s: float) -> None:
+        c = self.counters
+        c["frames_in"] += 1
+        t = float(frame.t)
+        restart = False
+        if self._last_real_t is not None:
+            if t == self._last_real_t:
+                c["duplicate"] += 1
+                return
+            if t < self._last_real_t:
+                if self._last_real_t - t > self.params.restart_after_s:  # a sender that restarted its clock
+                    restart = True
+                else:
+                    c["out_of_order"] += 1
+                    return
+            elif t - self._last_real_t > self.params.restart_after_s:
+                restart = True
+            elif self._prev_t is not None and t <= self._prev_t:
+                c["late"] += 1
+                return
+        if not self._repair(frame.joints, frame.valid):
+            return
+        if restart:
+            self._restart_stream()
+            self.puppeteer.reset()
+            c["restarts"] += 1
+        c["frames_used"] += 1
+        joints = self.filter(self._frame, t)
+        self._offset = min(self._offset, frame.arrival_s - t)
+        self._last_real_t = t
+        self._last_arrival = frame.arrival_s
+        timing = (frame.arrival_s, picked_s)
+        if self._prev_t is None:
+            self._next_t = t
+            self._emit(joints, t, t, timing, held=False, restarted=restart)
+            self._next_t = t + self.dt
+        else:
+            p_t = self._prev_t
+            span = t - p_t
+            while self._next_t <= t + 1e-9:
+                w = (self._next_t - p_t) / span
+                np.subtract(joints, self._prev, out=self._interp)
+                self._interp *= w
+                self._interp += self._prev
+                self._emit(self._interp, self._next_t, t, timing, held=False, restarted=False)
+                self._next_t += self.dt
+        self._prev_t = t
+        self._prev[:] = joints
+
+    def _maybe_hold(self, now: float) -> None:
+        """No frame came: after hold_after_s, tick on with the last pose up to the source's 'now'."""
+        if self._prev_t is None or now - self._last_arrival < self.params.hold_after_s:
+            return
+        # the held clock runs hold_after_s behind the source's mapped 'now', so a frame that comes
+        # back with a little more delay than before still lands after the held ticks (not late)
+        src_now = now - self._offset - self.params.hold_after_s
+        while self._next_t <= src_now:
+            self.counters["held_ticks"] += 1
+            self._emit(self._prev, self._next_t, None, None, held=True, restarted=False)
+            self._prev_t = self._next_t
+            self._next_t += self.dt
+
+    def _emit(self, joints: np.ndarray, t: float, frame_t: float | None, timing, *, held: bool, restarted: bool) -> None:
+        t_compute = time.perf_counter()
+        state = self.puppeteer.step(joints, t)
+        if state is None or state.tick == self._last_tick:  # the runtime has no tick due: nothing to send
+            return
+        self._last_tick = state.tick
+        lr, lt = self.puppeteer.local_pose(state)
+        t_ready = time.perf_counter()
+        tick = LiveTick(index=self.counters["ticks"], state=state, local_rotations=lr, local_translations=lt,
+                        performer=joints, source_time_s=t, held=held, restarted=restarted)
+        for s in self.sinks:
+            s.send(tick)
+        t_sent = time.perf_counter()
+        self.counters["ticks"] += 1
+        self.labels[state.label] = self.labels.get(state.label, 0) + 1
+        if timing is None:
+            self.ring.add((np.nan, np.nan, t_ready - t_compute, t_sent - t_ready, np.nan))
+        else:
+            arrival, picked = timing
+            self.ring.add((t_sent - arrival, picked - arrival, t_ready - picked, t_sent - t_ready, frame_t - t))
+
+    # ------------------------------------------------------------------ report
+    def summary(self) -> dict:
+        """Counts (ticks, frames, every repair, the source's own counters), labels and latency."""
+        ticks = self.counters["ticks"]
+        return {
+            "stop_reason": self.stop_reason,
+            "wall_s": round(self.wall_s, 3),
+            "fps": 1.0 / self.dt,
+            "ticks": ticks,
+            "counters": dict(self.counters),
+            "source": dict(getattr(self.source, "counters", {})),
+            "labels": {k: round(v / max(ticks, 1), 4) for k, v in sorted(self.labels.items())},
+            "unit_buffer_s": round(self.unit_frames * self.dt, 4),
+            "latency": self.ring.summary(),
+        }
+
+
+def format_summary(summary: dict) -> str:
+    """The summary as a few lines of text (the end of ``creature-puppet live``)."""
+    c = summary["counters"]
+    lines = [f"{summary['ticks']} ticks at {summary['fps']:g} fps in {summary['wall_s']:.1f} s "
+             f"({summary['stop_reason']}); labels: "
+             + (", ".join(f"{k} {v:.0%}" for k, v in summary["labels"].items()) or "none")]
+    lines.append("frames: " + ", ".join(f"{k} {v}" for k, v in summary["source"].items()) +
+                 f"; used {c['frames_used']}")
+    repairs = {k: c[k] for k in ("duplicate", "out_of_order", "late", "incomplete", "frames_repaired", "joints_held",
+                                 "held_ticks", "restarts")}
+    lines.append("repairs: " + ", ".join(f"{k} {v}" for k, v in repairs.items()))
+    lat = summary["latency"]
+    parts = []
+    for name in ("latency", "compute", "queue", "output"):
+        s = lat[name]
+        if s.get("n"):
+            parts.append(f"{name} median {s['median_ms']:.3f} / p99 {s['p99_ms']:.3f} / max {s['max_ms']:.3f} ms")
+    lines.append("; ".join(parts) + f"; unit buffer {summary['unit_buffer_s'] * 1e3:.0f} ms")
+    return "\n".join(lines)
