@@ -24,9 +24,11 @@ right along +X). Our frame is glTF's: right-handed, Y up, facing +Z, the charact
     p_unity = (-x, y, z)          q_unity (x y z w) = (qx, -qy, -qz, qw)
 
 Bone rotations are those of a *normalised* humanoid, as VMC receivers expect: each mapped bone's
-world rotation relative to its rest (``G_pose * G_rest^-1``), made local to the nearest mapped
-ancestor; so the character's rest pose is the humanoid's rest (T-pose) pose. Bone positions are
-the rest offsets from that ancestor in world axes, the hips' its offset from the root.
+world rotation relative to its rest (``G_pose * G_rest^-1``), made local to its nearest mapped
+ancestor in Unity's humanoid hierarchy (:data:`HUMANOID_PARENT`); so the character's rest pose
+stands for the humanoid's rest (T-)pose (a character whose rest is not a T-pose shows that
+difference on the receiving avatar). Bone positions are the rest offsets from that ancestor in
+world axes; the hips' is its offset from the root, in the root's facing frame.
 
 Quaternions are ``wxyz`` in every array of the package and ``x y z w`` on the wire: the swap
 happens here, once, when the floats are packed.
@@ -47,6 +49,27 @@ from ..io.osc import BUNDLE_TAG, IMMEDIATELY, encode_message, osc_string
 #: The VMC protocol's conventional receiver ("Marionette") port.
 VMC_PORT: int = 39539
 _XYZW = [1, 2, 3, 0]
+
+
+def _humanoid_parents() -> dict[str, str | None]:
+    """Each HumanBodyBones name's parent in Unity's humanoid hierarchy (optional bones such as
+    UpperChest are skipped over when unmapped)."""
+    par: dict[str, str | None] = {"Hips": None, "Spine": "Hips", "Chest": "Spine", "UpperChest": "Chest",
+                                  "Neck": "UpperChest", "Head": "Neck", "LeftEye": "Head", "RightEye": "Head",
+                                  "Jaw": "Head"}
+    for side in ("Left", "Right"):
+        par |= {f"{side}Shoulder": "UpperChest", f"{side}UpperArm": f"{side}Shoulder",
+                f"{side}LowerArm": f"{side}UpperArm", f"{side}Hand": f"{side}LowerArm",
+                f"{side}UpperLeg": "Hips", f"{side}LowerLeg": f"{side}UpperLeg", f"{side}Foot": f"{side}LowerLeg",
+                f"{side}Toes": f"{side}Foot"}
+        for finger in ("Thumb", "Index", "Middle", "Ring", "Little"):
+            par |= {f"{side}{finger}Proximal": f"{side}Hand", f"{side}{finger}Intermediate": f"{side}{finger}Proximal",
+                    f"{side}{finger}Distal": f"{side}{finger}Intermediate"}
+    return par
+
+
+#: Parent of each HumanBodyBones name in Unity's humanoid hierarchy (None: the hips).
+HUMANOID_PARENT: dict[str, str | None] = _humanoid_parents()
 
 
 def parse_host_port(text: str, default_port: int | None = None) -> tuple[str, int]:
@@ -225,23 +248,23 @@ class VmcSink:
         sk = model.character.skeleton
         self.parents = sk.parents
         self._levels = sk.levels
+        self._scales = sk.rest_scales
         self.joints = np.array([sk.index(j) for j in bones])
         self.human_names = list(bones.values())
-        mapped = set(int(j) for j in self.joints)
-        # nearest mapped ancestor of each mapped joint (-1: none, the hips)
+        slot = {h: k for k, h in enumerate(self.human_names)}
+        # each bone's nearest mapped ancestor in the humanoid hierarchy (-1: none, the hips)
         anc = []
-        for j in self.joints:
-            a = int(sk.parents[j])
-            while a >= 0 and a not in mapped:
-                a = int(sk.parents[a])
-            anc.append(a)
-        self.ancestor = np.array(anc)
-        pos_of = {int(j): k for k, j in enumerate(self.joints)}
-        self._anc_slot = np.array([pos_of.get(a, -1) for a in anc])
-        rest_r, rest_p = forward_kinematics(sk.parents, sk.rest_rotations, sk.rest_translations * 1.0)
+        for h in self.human_names:
+            a = HUMANOID_PARENT[h]
+            while a is not None and a not in slot:
+                a = HUMANOID_PARENT[a]
+            anc.append(-1 if a is None else slot[a])
+        self._anc_slot = np.array(anc, dtype=np.int64)
+        rest_r, rest_p = forward_kinematics(sk.parents, sk.rest_rotations, sk.rest_translations, sk.rest_scales)
         self._rest_inv = quat.conjugate(rest_r[self.joints])
         rp = rest_p[self.joints]
-        self._rest_offset = np.where((self._anc_slot >= 0)[:, None], rp - rest_p[np.maximum(self.ancestor, 0)], rp)
+        has = self._anc_slot >= 0
+        self._rest_offset = np.where(has[:, None], rp - rp[np.maximum(self._anc_slot, 0)], rp)
         self._udp = _UdpSender(host, port)
         self._bones = _FloatBundle("/VMC/Ext/Bone/Pos", self.human_names, 7, len(self.human_names))
         self._root = _FloatBundle("/VMC/Ext/Root/Pos", ["root"], 7, 1)
@@ -264,7 +287,8 @@ class VmcSink:
     def humanoid_pose(self, tick) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """The normalised humanoid pose of a tick in glTF axes: root position (3,), root rotation
         (4,) wxyz, bone positions (n_bones, 3), bone local rotations (n_bones, 4) wxyz."""
-        gr, gp = forward_kinematics(self.parents, tick.local_rotations, tick.local_translations, levels=self._levels)
+        gr, gp = forward_kinematics(self.parents, tick.local_rotations, tick.local_translations, self._scales,
+                                    levels=self._levels)
         delta = quat.mul(gr[self.joints], self._rest_inv)  # world rotation relative to rest
         st = tick.state
         q_root = quat.from_yaw(np.asarray(st.root_yaw))
