@@ -187,7 +187,7 @@ class Binding:
         matrices: {name: (px, py, pz, qw, qx, qy, qz)} (call after a depsgraph update)."""
         out = {}
         world = {}
-        for name, (D, D_inv, _, _) in self.bones.items():
+        for name, (_, D_inv, _, _) in self.bones.items():
             world[name] = self.K_inv @ self.arm.pose.bones[name].matrix @ D_inv
         for name in self.bones:
             bone = self.arm.data.bones[name]
