@@ -88,9 +88,14 @@ def cmd_live(args: argparse.Namespace) -> int:
     previous = None
     if threading.current_thread() is threading.main_thread():
         previous = signal.signal(signal.SIGINT, lambda *_: loop.stop())
+    # the UDP reader thread and the tick thread share the GIL: at the default 5 ms switch interval a
+    # datagram arriving during a tick waits up to 5 ms for its reader (measured: queue p99 4.2 ms)
+    switch = sys.getswitchinterval()
+    sys.setswitchinterval(min(switch, 0.0005))
     try:
         summary = loop.run(duration_s=args.duration)
     finally:
+        sys.setswitchinterval(switch)
         if previous is not None:
             signal.signal(signal.SIGINT, previous)
     summary["sinks"] = {type(s).__name__: s.counters for s in sinks}
