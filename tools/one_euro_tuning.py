@@ -4,14 +4,15 @@ Real clips of the shared data, resampled to 30 Hz (a Kinect's rate), get sensor-
 Gaussian jitter per joint (1 cm; 2 cm on hands and feet), short dropouts (5 % of joint-frames,
 in bursts of 1-6 frames, repaired as the live loop repairs them: held at the joint's last offset
 from the torso) and rare spikes (0.3 % of joint-frames thrown 8 cm). Every (min_cutoff, beta) of a
-grid filters every noisy clip; the score is the RMS pose error against the clean clip (every joint
-relative to the torso: it counts both the jitter left and the lag added to the pose, not the lag
-of the whole body's travel, which the runtime does not read), averaged over clips. The defaults are the grid
-point with the lowest score. With ``--model`` (a Fox .puppet) it also reports how often the
-creature's label agrees with its label on the clean clip: noisy vs filtered.
+grid filters every noisy clip, which then runs through the model; two scores, averaged over clips:
+how often the creature's label equals its label on the clean clip (what the performer sees), and
+the RMS pose error against the clean clip (every joint relative to the torso: the jitter left and
+the lag added to the pose, not the lag of the whole body's travel: the creature's travel comes from
+its gait and the performer's heading). The chosen point has the best label agreement (within half a percentage point), then the
+lowest pose error.
 
-usage: PYTHONPATH=src python tools/one_euro_tuning.py [--data-root DIR] [--out docs/live_filter.png]
-       [--model fox.puppet]
+usage: PYTHONPATH=src python tools/one_euro_tuning.py --model fox.puppet [--data-root DIR]
+       [--out docs/live_filter.png]
 Prints a table (Markdown) and writes the figure. docs/live_filter.md holds the output of a run.
 """
 
@@ -88,7 +89,7 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--data-root", default=os.environ.get("CREATURE_PUPPET_DATA", str(REPO.parent / "shared" / "data")))
     ap.add_argument("--out", default=str(REPO / "docs" / "live_filter.png"))
-    ap.add_argument("--model", help="a Fox .puppet: also measure the label agreement with the clean clip")
+    ap.add_argument("--model", required=True, help="a .puppet model (the Fox: creature-puppet train examples/fox.toml)")
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args(argv)
     root = Path(args.data_root)
@@ -97,72 +98,85 @@ def main(argv: list[str] | None = None) -> int:
     for c in CLIPS:
         m = read_performer(root / c).resample(FPS)
         clips.append((c, m, add_sensor_noise(m.positions, rng)))
+    from creature_puppet.core.motion import PerformerMotion
+    from creature_puppet.model import load_model
+    from creature_puppet.runtime import run_performance
+
+    model = load_model(args.model)
+    times = [np.arange(len(noisy)) / FPS for _, _, noisy in clips]
+    heights = [m.upright_height() for _, m, _ in clips]
+    refs = [np.array(run_performance(model, m, performer_height_m=h).labels) for (_, m, _), h in zip(clips, heights, strict=True)]
+
+    def agreement(filtered):
+        return float(np.mean([np.mean(np.array(run_performance(model, PerformerMotion(x, FPS, m.name),
+                                                               performer_height_m=h).labels) == ref)
+                              for x, (_, m, _), h, ref in zip(filtered, clips, heights, refs, strict=True)]))
+
     grid = np.zeros((len(MIN_CUTOFFS), len(BETAS)))
+    labels = np.zeros_like(grid)
     for a, mc in enumerate(MIN_CUTOFFS):
         for b, beta in enumerate(BETAS):
             f = OneEuroFilter((15, 3), OneEuroParameters(min_cutoff_hz=mc, beta=beta))
-            grid[a, b] = np.mean([score(m.positions, f.filter_clip(noisy, np.arange(len(noisy)) / FPS))
-                                  for _, m, noisy in clips])
-    a, b = np.unravel_index(np.argmin(grid), grid.shape)
+            ys = [f.filter_clip(noisy, t) for (_, _, noisy), t in zip(clips, times, strict=True)]
+            grid[a, b] = np.mean([score(m.positions, y) for (_, m, _), y in zip(clips, ys, strict=True)])
+            labels[a, b] = agreement(ys)
+    # the creature's answer first (labels as on the clean clip), then the pose error
+    near = labels >= labels.max() - 0.005
+    a, b = np.unravel_index(np.argmin(np.where(near, grid, np.inf)), grid.shape)
     best = OneEuroParameters(min_cutoff_hz=MIN_CUTOFFS[a], beta=BETAS[b])
     default = OneEuroParameters()
     raw = np.mean([score(m.positions, noisy) for _, m, noisy in clips])
-    print(f"RMS pose error (joints relative to the torso) against the clean clips (mm), {len(clips)} clips at {FPS:g} Hz with sensor-like noise; "
-          f"unfiltered: {raw * 1e3:.1f} mm\n")
-    print("| min_cutoff_hz \\ beta | " + " | ".join(f"{x:g}" for x in BETAS) + " |")
-    print("|---" * (len(BETAS) + 1) + "|")
-    for i, mc in enumerate(MIN_CUTOFFS):
-        print(f"| {mc:g} | " + " | ".join(f"**{v * 1e3:.1f}**" if (i, j) == (a, b) else f"{v * 1e3:.1f}"
-                                          for j, v in enumerate(grid[i])) + " |")
-    print(f"\nbest: min_cutoff_hz {best.min_cutoff_hz:g}, beta {best.beta:g} ({grid[a, b] * 1e3:.1f} mm); "
-          f"the package default: min_cutoff_hz {default.min_cutoff_hz:g}, beta {default.beta:g}\n")
+    raw_labels = agreement([noisy for _, _, noisy in clips])
+    print(f"{len(clips)} real clips at {FPS:g} Hz with sensor-like noise, filtered with each (min_cutoff_hz, beta); "
+          f"d_cutoff_hz {default.d_cutoff_hz:g}.\n")
+    print(f"Label agreement with the clean clip (the Fox model, every tick); unfiltered: {raw_labels:.1%}\n")
+    _table(labels, lambda v: f"{v:.1%}", (a, b))
+    print(f"\nRMS pose error (joints relative to the torso) against the clean clip, mm; unfiltered: {raw * 1e3:.1f}\n")
+    _table(grid * 1e3, lambda v: f"{v:.1f}", (a, b))
+    print(f"\nchosen (best label agreement, then the lowest pose error): min_cutoff_hz {best.min_cutoff_hz:g}, beta "
+          f"{best.beta:g}; the package default: min_cutoff_hz {default.min_cutoff_hz:g}, beta {default.beta:g}\n")
     print("| clip | pose error mm: unfiltered | filtered | absolute error mm: unfiltered | filtered "
           "| jitter mm/frame^2: unfiltered | filtered | clean |")
     print("|---|---|---|---|---|---|---|---|")
     f = OneEuroFilter((15, 3), default)
     filtered = []
-    for c, m, noisy in clips:
-        y = f.filter_clip(noisy, np.arange(len(noisy)) / FPS)
+    for (c, m, noisy), t in zip(clips, times, strict=True):
+        y = f.filter_clip(noisy, t)
         filtered.append(y)
         print(f"| {Path(c).stem} | {score(m.positions, noisy) * 1e3:.1f} | {score(m.positions, y) * 1e3:.1f} | "
               f"{abs_error(m.positions, noisy) * 1e3:.1f} | {abs_error(m.positions, y) * 1e3:.1f} | "
               f"{jitter(noisy) * 1e3:.2f} | {jitter(y) * 1e3:.2f} | {jitter(m.positions) * 1e3:.2f} |")
-    if args.model:
-        from creature_puppet.core.motion import PerformerMotion
-        from creature_puppet.model import load_model
-        from creature_puppet.runtime import run_performance
-
-        model = load_model(args.model)
-        print("\n| clip | label agreement with the clean clip: unfiltered | filtered |")
-        print("|---|---|---|")
-        for (c, m, noisy), y in zip(clips, filtered, strict=True):
-            h = m.upright_height()
-            ref = np.array(run_performance(model, m, performer_height_m=h).labels)
-            agree = [np.mean(np.array(run_performance(model, PerformerMotion(x, FPS, m.name), performer_height_m=h).labels)
-                             == ref) for x in (noisy, y)]
-            print(f"| {Path(c).stem} | {agree[0]:.0%} | {agree[1]:.0%} |")
-    _plot(args.out, grid, clips, filtered, (a, b))
+    _plot(args.out, labels, grid, clips, filtered, (a, b))
     print(f"\nwrote {args.out}")
     return 0
 
 
-def _plot(path, grid, clips, filtered, best):
+def _table(values, fmt, best):
+    print("| min_cutoff_hz \\ beta | " + " | ".join(f"{x:g}" for x in BETAS) + " |")
+    print("|---" * (len(BETAS) + 1) + "|")
+    for i, mc in enumerate(MIN_CUTOFFS):
+        print(f"| {mc:g} | " + " | ".join(f"**{fmt(v)}**" if (i, j) == best else fmt(v)
+                                          for j, v in enumerate(values[i])) + " |")
+
+
+def _plot(path, labels, grid, clips, filtered, best):
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4.2), gridspec_kw={"width_ratios": [1, 1.6]})
-    ax = axes[0]
-    im = ax.imshow(grid * 1e3, origin="lower", cmap="viridis", aspect="auto")
-    ax.set_xticks(range(len(BETAS)), [f"{b:g}" for b in BETAS])
-    ax.set_yticks(range(len(MIN_CUTOFFS)), [f"{m:g}" for m in MIN_CUTOFFS])
-    ax.set_xlabel("beta (per m/s)")
-    ax.set_ylabel("min_cutoff (Hz)")
-    ax.plot(best[1], best[0], "r*", ms=14)
-    ax.set_title("RMS pose error vs clean clip (mm)")
-    fig.colorbar(im, ax=ax)
-    ax = axes[1]
+    fig, axes = plt.subplots(1, 3, figsize=(16, 4.2), gridspec_kw={"width_ratios": [1, 1, 1.6]})
+    for ax, values, title, cmap in ((axes[0], labels * 100, "label agreement with the clean clip (%)", "viridis"),
+                                    (axes[1], grid * 1e3, "RMS pose error vs the clean clip (mm)", "viridis_r")):
+        im = ax.imshow(values, origin="lower", cmap=cmap, aspect="auto")
+        ax.set_xticks(range(len(BETAS)), [f"{b:g}" for b in BETAS])
+        ax.set_yticks(range(len(MIN_CUTOFFS)), [f"{m:g}" for m in MIN_CUTOFFS])
+        ax.set_xlabel("beta (per m/s)")
+        ax.set_ylabel("min_cutoff (Hz)")
+        ax.plot(best[1], best[0], "r*", ms=14)
+        ax.set_title(title, fontsize=10)
+        fig.colorbar(im, ax=ax)
+    ax = axes[2]
     c, m, noisy = clips[2]
     k = PERFORMER_INDEX["l_hand"]
     t = np.arange(len(noisy)) / FPS

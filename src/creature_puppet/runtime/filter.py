@@ -7,8 +7,10 @@ a fast one barely (little lag). The time step comes from the frames' timestamps,
 or bursty source is filtered by its real intervals.
 
 The defaults (:data:`DEFAULT_MIN_CUTOFF_HZ`, :data:`DEFAULT_BETA`, :data:`DEFAULT_D_CUTOFF_HZ`)
-were chosen by measurement on real clips with sensor-like noise added:
-``python tools/one_euro_tuning.py`` (see docs/live_filter.md).
+were chosen by measurement on real clips with sensor-like noise added (jitter, dropouts, spikes):
+the best agreement of the Fox's labels with those of the clean clips (100 %, unfiltered 54 %),
+then the lowest pose error; ``PYTHONPATH=src python tools/one_euro_tuning.py --model fox.puppet``
+reproduces it (docs/live_filter.md).
 """
 
 from __future__ import annotations
