@@ -249,3 +249,32 @@ def test_sigint_stops_live_through_the_same_path_and_writes_the_recording(fox_mo
     assert doc["counters"]["frames_used"] == counts["sent"] == 60
     assert read_gltf(rec).animation("puppet").n_frames == doc["ticks"] > 0
     assert "repairs:" in stdout and f"wrote {rec}" in stdout
+
+
+def test_send_command_replays_a_file_into_a_udp_source(data_root, capsys):
+    src = UdpSource("127.0.0.1", 0)
+    src.start()
+    try:
+        clip = data_root / "human/bandai/dataset-2_run_active_001.bvh"
+        assert main(["send", str(clip), "--to", f"udp://127.0.0.1:{src.address[1]}", "--rate", "60", "--format", "osc",
+                     "--faults", "duplicate", "--json"]) == 0
+        counts = json.loads(capsys.readouterr().out)
+        frames = []
+        while (f := src.get(0.5)) is not None:
+            frames.append(f)
+    finally:
+        src.close()
+    m = read_performer(clip).resample(60.0)
+    assert counts["frames"] == m.n_frames and counts["sent"] == m.n_frames + counts["duplicates"]
+    assert len(frames) == counts["sent"] and src.counters["malformed"] == 0
+    times = sorted({f.t for f in frames})
+    np.testing.assert_allclose(times, np.arange(m.n_frames) / 60.0, atol=1e-6)
+    np.testing.assert_allclose(frames[-1].joints, m.positions[-1], atol=1e-5)
+
+
+def test_live_errors_are_one_line(fox_model_path, capsys):
+    assert main(["live", str(fox_model_path), "--source", "tcp://x:1"]) == 2
+    assert "unknown source" in capsys.readouterr().err
+    assert main(["live", str(fox_model_path), "--source", "udp://127.0.0.1:0", "--vmc", "127.0.0.1"]) == 2
+    assert "[vmc]" in capsys.readouterr().err
+    assert main(["send", "nope.bvh", "--to", "udp://127.0.0.1:9"]) == 2
