@@ -106,6 +106,9 @@ def test_source_strings(data_root, tmp_path):
         u.close()
     from creature_puppet.core.errors import InputError
 
-    for bad in ("tcp://x:1", "udp://nohost", f"file:{clip}?bogus=1", f"file:{clip}?speed=fast"):
+    from creature_puppet.runtime.sources import parse_udp_url
+
+    assert parse_udp_url("udp://:9000") == ("127.0.0.1", 9000)
+    for bad in ("tcp://x:1", "udp://nohost", "udp://h:99999", f"file:{clip}?bogus=1", f"file:{clip}?speed=fast"):
         with pytest.raises(InputError):
             open_source(bad)

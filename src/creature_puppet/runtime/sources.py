@@ -299,14 +299,14 @@ class UdpSource:
 
 
 def parse_udp_url(url: str) -> tuple[str, int]:
-    """``udp://HOST:PORT`` -> (host, port); InputError when malformed."""
+    """``udp://HOST:PORT`` -> (host, port), ``udp://:PORT`` meaning 127.0.0.1; InputError when malformed."""
     if not url.startswith("udp://"):
         raise InputError("expected udp://HOST:PORT", url)
     rest = url[len("udp://"):].rstrip("/")
     host, sep, port = rest.rpartition(":")
-    if not sep or not port.isdigit() or not host:
+    if not sep or not port.isdigit() or int(port) > 65535:
         raise InputError("expected udp://HOST:PORT (e.g. udp://127.0.0.1:9000)", url)
-    return host.strip("[]"), int(port)
+    return host.strip("[]") or "127.0.0.1", int(port)
 
 
 def open_source(spec: str, **read_kwargs) -> FileSource | UdpSource:
