@@ -105,7 +105,6 @@ def test_source_strings(data_root, tmp_path):
     finally:
         u.close()
     from creature_puppet.core.errors import InputError
-
     from creature_puppet.runtime.sources import parse_udp_url
 
     assert parse_udp_url("udp://:9000") == ("127.0.0.1", 9000)
