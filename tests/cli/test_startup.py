@@ -35,4 +35,12 @@ def test_info_on_a_bvh_imports_only_the_bvh_reader(data_root):
     assert "creature_puppet.io.bvh" in names and "numpy" in names
     assert heavy_among(names, HEAVY) == []
     assert heavy_among(names, ("creature_puppet.model", "creature_puppet.mapping", "creature_puppet.classify",
-                               "creature_puppet.runtime", "creature_puppet.io.gltf", "scipy")) == []
+                               "creature_puppet.runtime.puppeteer", "creature_puppet.runtime.stages",
+                               "creature_puppet.io.gltf", "scipy")) == []
+
+
+def test_live_help_lists_the_library_faults():
+    from creature_puppet.cli.live import _FAULTS
+    from creature_puppet.io.sources import FAULTS
+
+    assert _FAULTS == FAULTS

@@ -7,7 +7,8 @@ What lives here
     :func:`main` and :func:`build_parser`; one module per command group, each with
     ``register(subparsers)`` adding its commands (:mod:`.files` info, convert, features;
     :mod:`.design` suggest-tags, train, explain-mapping; :mod:`.run` run; :mod:`.inspect_model`
-    graph, classify; :mod:`.evaluate` classify-eval, eval; :mod:`.bench`; :mod:`.demo`), listed
+    graph, classify; :mod:`.evaluate` classify-eval, eval; :mod:`.bench`; :mod:`.demo`; :mod:`.live`
+    live, send), listed
     in :data:`COMMAND_MODULES`. :mod:`.options` holds the options several commands share.
     Text comes from the library's ``format_*`` functions.
 
@@ -26,7 +27,7 @@ import sys
 EXIT_BAD_INPUT = 2
 
 #: The modules that add the commands, in ``--help`` order; each has ``register(subparsers)``.
-#: Another command group is one more name here (``creature_puppet.live_cli`` adds live and send).
+#: Another command group is one more name here (:mod:`.live` adds live and send).
 COMMAND_MODULES = (
     "creature_puppet.cli.files",
     "creature_puppet.cli.design",
@@ -35,6 +36,7 @@ COMMAND_MODULES = (
     "creature_puppet.cli.evaluate",
     "creature_puppet.cli.bench",
     "creature_puppet.cli.demo",
+    "creature_puppet.cli.live",
 )
 
 __all__ = ["COMMAND_MODULES", "EXIT_BAD_INPUT", "build_parser", "main"]
