@@ -130,7 +130,7 @@ def test_performer_heading_height_ground_and_resample():
     pos = quat.rotate(rot[:, None, :], pose[None])
     m = PerformerMotion(pos, fps=30.0)
     assert np.allclose(m.heading(), theta)  # +X is the performer's left, so facing +Z at 0
-    assert np.isclose(m.standing_height(), 1.52)
+    assert np.isclose(m.calibration().height_m, 1.62 * (0.45 + 0.42))  # leg length x LEG_TO_UPRIGHT_HEIGHT
     g = m.grounded()
     assert np.isclose(g.positions[:, PERFORMER_INDEX["l_foot"], 1].min(), 0.0)
     r = PerformerMotion(pos, fps=30.0).resample(60.0)

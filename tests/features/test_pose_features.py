@@ -40,7 +40,7 @@ def test_heading_invariance_on_real_motion(kinect):
 
 def test_size_normalisation(kinect):
     p = kinect.positions
-    h = kinect.standing_height()
+    h = kinect.calibration().height_m
     a = pose_features(p, kinect.fps, height_m=h)
     b = pose_features(p * 0.6, kinect.fps, height_m=h * 0.6)
     assert np.allclose(a, b, atol=1e-8)

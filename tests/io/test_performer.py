@@ -7,11 +7,11 @@ import pytest
 
 from creature_puppet.core import InputError, PerformerMotion
 from creature_puppet.core.conventions import LIMB_SEGMENTS, PERFORMER_INDEX
+from creature_puppet.core.motion import resample_linear
 from creature_puppet.io.performer import (
     csv_header,
     read_kinect_v1,
     read_performer,
-    resample_by_time,
     write_performer,
 )
 
@@ -33,7 +33,7 @@ def test_kinect_recordings_load_as_plausible_people(data_root, name):
     # resampled by timestamp over the tracked span (the source drops frames now and then)
     assert abs(m.duration_s - span_s) < 1.0 / 30.0
     i = PERFORMER_INDEX
-    assert 1.2 < m.standing_height() < 2.0
+    assert 1.2 < m.calibration().height_m < 2.0
     feet = np.minimum(m.positions[:, i["l_foot"], 1], m.positions[:, i["r_foot"], 1])
     assert abs(np.percentile(feet, 5)) < 1e-9  # grounded
     # the user faces the sensor (-Z in Kinect camera space)
@@ -88,7 +88,7 @@ def test_jittery_csv_is_resampled_by_timestamp(tmp_path, kinect_motion):
 
 def test_resample_by_time_rejects_non_increasing_times():
     with pytest.raises(ValueError, match="increasing"):
-        resample_by_time(np.array([0.0, 0.1, 0.1]), np.zeros((3, 2)), 30.0)
+        resample_linear(np.zeros((3, 2)), None, 30.0, times=np.array([0.0, 0.1, 0.1]))
 
 
 def test_bad_json_names_file_and_field(tmp_path):
@@ -133,5 +133,7 @@ def test_upright_height_does_not_depend_on_the_pose(data_root):
         for path in sorted(data_root.glob(pattern)):
             m = read_performer(path)
             assert abs(m.upright_height() - expect) < 0.03, path.name
-            # the percentile measure under-reads clips without an upright frame; this one does not
-            assert m.upright_height() >= m.standing_height() - 0.05
+            # a percentile of the head over the feet under-reads clips without an upright frame; this one does not
+            i = PERFORMER_INDEX
+            feet = np.minimum(m.positions[:, i["l_foot"], 1], m.positions[:, i["r_foot"], 1])
+            assert m.upright_height() >= np.percentile(m.positions[:, i["head"], 1] - feet, 95) - 0.05

@@ -11,30 +11,76 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from . import quat
+from .calibration import PerformerCalibration, ground_offset, upright_height
 from .conventions import N_PERFORMER_JOINTS, PERFORMER_INDEX, UP_AXIS
+from .geometry import heading_from_positions
 from .skeleton import Skeleton
 
 
-def _resample_times(n_frames: int, fps: float, new_fps: float) -> np.ndarray:
-    duration = (n_frames - 1) / fps
+def _new_times(duration_s: float, new_fps: float) -> np.ndarray:
     # the slack keeps the last frame when a file rounds its frame time (Bandai: 0.0333333 s)
-    n_new = int(np.floor(duration * new_fps + 1e-3)) + 1
+    n_new = int(np.floor(duration_s * new_fps + 1e-3)) + 1
     return np.arange(n_new) / new_fps
 
 
-def resample_linear(values: np.ndarray, fps: float, new_fps: float) -> np.ndarray:
-    """Resample ``values`` (n_frames, ...) uniformly sampled at ``fps`` to ``new_fps`` by linear
-    interpolation; the first sample is kept at t = 0, the last new sample is at or before the end."""
+def _frame_positions(n_frames: int, fps: float | None, new_fps: float, times: np.ndarray | None) -> np.ndarray:
+    """Fractional source-frame index of every new sample (uniform at ``new_fps`` from the first
+    sample), for samples at ``fps`` or at the stamps ``times``."""
+    if times is None:
+        if fps is None or not fps > 0:
+            raise ValueError(f"fps: must be positive (or give times), got {fps}")
+        return _new_times((n_frames - 1) / fps, new_fps) * fps
+    if fps is not None:
+        raise ValueError("give fps or times, not both")
+    t = np.asarray(times, dtype=float)
+    if t.ndim != 1 or t.shape[0] != n_frames:
+        raise ValueError(f"times: expected shape ({n_frames},), got {t.shape}")
+    if np.any(np.diff(t) <= 0):
+        raise ValueError("times must be strictly increasing")
+    t = t - t[0]
+    s = _new_times(float(t[-1]), new_fps)
+    if n_frames == 1:
+        return np.zeros(s.shape[0])
+    i0 = np.clip(np.searchsorted(t, s, side="right") - 1, 0, n_frames - 2)
+    return i0 + np.clip((s - t[i0]) / (t[i0 + 1] - t[i0]), 0.0, 1.0)
+
+
+def interpolate_frames(values: np.ndarray, frame_positions: np.ndarray) -> np.ndarray:
+    """Linear interpolation of ``values`` (n_frames, ...) at fractional frame indices
+    (n_new,), clamped to the first and last frame -> (n_new, ...)."""
+    values = np.asarray(values, dtype=float)
+    n = values.shape[0]
+    t = np.clip(np.asarray(frame_positions, dtype=float), 0.0, n - 1)
+    i0 = np.clip(np.floor(t).astype(np.int64), 0, max(n - 2, 0))
+    i1 = np.minimum(i0 + 1, n - 1)
+    w = (t - i0).reshape((-1,) + (1,) * (values.ndim - 1))
+    return values[i0] * (1.0 - w) + values[i1] * w
+
+
+def resample_linear(values: np.ndarray, fps: float | None, new_fps: float, *, times: np.ndarray | None = None) -> np.ndarray:
+    """Resample ``values`` (n_frames, ...) to a uniform ``new_fps`` by linear interpolation
+    (vectorised over every axis).
+
+    Parameters
+    ----------
+    values : ndarray of shape (n_frames, ...)
+    fps : the uniform rate ``values`` are sampled at; None when ``times`` gives the stamps.
+    new_fps : the new rate, Hz.
+    times : ndarray of shape (n_frames,), optional — the samples' own time stamps, seconds,
+        strictly increasing (a source that drops or jitters frames).
+
+    Returns
+    -------
+    ndarray of shape (n_new, ...) — the first sample kept at t = 0 (``times[0]``), the last new
+    sample at or before the end (within a thousandth of a new frame).
+    """
     values = np.asarray(values, dtype=float)
     n = values.shape[0]
     if n == 0:
         raise ValueError("cannot resample an empty motion")
-    if n == 1 or fps == new_fps:
+    if times is None and (n == 1 or fps == new_fps):
         return values.copy()
-    t = _resample_times(n, fps, new_fps) * fps
-    i0 = np.clip(np.floor(t).astype(np.int64), 0, n - 2)
-    w = (t - i0).reshape((-1,) + (1,) * (values.ndim - 1))
-    return values[i0] * (1.0 - w) + values[i0 + 1] * w
+    return interpolate_frames(values, _frame_positions(n, fps, new_fps, times))
 
 
 def resample_quaternions(q: np.ndarray, fps: float, new_fps: float) -> np.ndarray:
@@ -43,7 +89,7 @@ def resample_quaternions(q: np.ndarray, fps: float, new_fps: float) -> np.ndarra
     n = q.shape[0]
     if n == 1 or fps == new_fps:
         return q.copy()
-    t = _resample_times(n, fps, new_fps) * fps
+    t = _frame_positions(n, fps, new_fps, None)
     i0 = np.clip(np.floor(t).astype(np.int64), 0, n - 2)
     w = (t - i0).reshape((-1,) + (1,) * (q.ndim - 2))
     return quat.slerp(q[i0], q[i0 + 1], np.broadcast_to(w, q[i0].shape[:-1]))
@@ -120,18 +166,15 @@ class PerformerMotion:
         """
         return heading_from_positions(self.positions)
 
-    def standing_height(self) -> float:
-        """Head-joint height above the lower foot joint when upright, metres.
-
-        The 95th percentile over frames, so crouches and bows do not lower it.
-        """
-        return standing_height(self.positions)
-
     def upright_height(self) -> float:
-        """Head-joint height over the feet this body would have standing upright, metres:
-        ``LEG_TO_UPRIGHT_HEIGHT`` x the median leg length (hip-knee + knee-foot), which does not
-        depend on the pose (a hunched walk or a dash has no upright frame to measure)."""
+        """The performer's height: ``calibration().height_m`` (see
+        :mod:`creature_puppet.core.calibration`), metres."""
         return upright_height(self.positions)
+
+    def calibration(self) -> PerformerCalibration:
+        """This clip as its own calibration recording
+        (:meth:`~creature_puppet.core.calibration.PerformerCalibration.from_frames`)."""
+        return PerformerCalibration.from_frames(self.positions)
 
     def scaled(self, factor: float) -> PerformerMotion:
         """Positions multiplied by ``factor`` (about the world origin)."""
@@ -142,51 +185,6 @@ class PerformerMotion:
         pos = self.positions.copy()
         pos[..., UP_AXIS] -= ground_offset(pos)
         return replace(self, positions=pos)
-
-
-def heading_from_positions(positions: np.ndarray) -> np.ndarray:
-    """Facing angle (radians about +Y, 0 = facing +Z) of 15-joint poses (..., 15, 3) -> (...)."""
-    p = np.asarray(positions, dtype=float)
-    i = PERFORMER_INDEX
-    side = (p[..., i["r_hip"], :] - p[..., i["l_hip"], :]) + (p[..., i["r_shoulder"], :] - p[..., i["l_shoulder"], :])
-    # forward = up x side (side points from the left to the right of the body)
-    fx = side[..., 2]
-    fz = -side[..., 0]
-    return np.arctan2(fx, fz)
-
-
-def standing_height(positions: np.ndarray) -> float:
-    """Head-joint height above the lower foot joint, 95th percentile over frames (15-joint positions)."""
-    p = np.asarray(positions, dtype=float)
-    i = PERFORMER_INDEX
-    feet = np.minimum(p[:, i["l_foot"], UP_AXIS], p[:, i["r_foot"], UP_AXIS])
-    return float(np.percentile(p[:, i["head"], UP_AXIS] - feet, 95))
-
-
-#: Upright head-joint height over the feet per unit of leg length (hip-knee + knee-foot):
-#: 1.59 / 0.975 on the CMU (iClone CC_Base) rig and 1.30 / 0.801 on the Bandai-Namco rig.
-LEG_TO_UPRIGHT_HEIGHT = 1.62
-
-
-def upright_height(positions: np.ndarray) -> float:
-    """See :meth:`PerformerMotion.upright_height`; positions (n_frames, 15, 3)."""
-    p = np.asarray(positions, dtype=float)
-    i = PERFORMER_INDEX
-    legs = []
-    for side in ("l", "r"):
-        thigh = np.linalg.norm(p[:, i[f"{side}_hip"]] - p[:, i[f"{side}_knee"]], axis=-1)
-        shank = np.linalg.norm(p[:, i[f"{side}_knee"]] - p[:, i[f"{side}_foot"]], axis=-1)
-        legs.append(thigh + shank)
-    return float(LEG_TO_UPRIGHT_HEIGHT * np.median(np.concatenate(legs)))
-
-
-def ground_offset(positions: np.ndarray) -> float:
-    """Height of the ground under 15-joint positions (n_frames, 15, 3): the 5th percentile of
-    the lower foot joint's height, so jumps and single noisy frames do not move it."""
-    p = np.asarray(positions, dtype=float)
-    i = PERFORMER_INDEX
-    feet = np.minimum(p[:, i["l_foot"], UP_AXIS], p[:, i["r_foot"], UP_AXIS])
-    return float(np.percentile(feet, 5))
 
 
 @dataclass(frozen=True, eq=False)

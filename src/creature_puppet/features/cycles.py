@@ -13,9 +13,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from ..core import quat
 from ..core.conventions import PERFORMER_INDEX
-from ..core.motion import PerformerMotion, heading_from_positions
+from ..core.geometry import heading_from_positions, to_facing
+from ..core.motion import PerformerMotion, interpolate_frames
 
 _LIMBS = ("l_hand", "r_hand", "l_foot", "r_foot", "l_knee", "r_knee", "l_elbow", "r_elbow")
 
@@ -57,16 +57,8 @@ class PerformerCycle:
         acc = np.zeros((n_samples,) + values.shape[1:])
         for c in range(cycles):
             t = self.start_frame + (c + np.arange(n_samples) / n_samples) * self.period_frames
-            acc += _interp_frames(values, np.clip(t, 0, n - 1))
+            acc += interpolate_frames(values, np.clip(t, 0, n - 1))
         return acc / cycles
-
-
-def _interp_frames(values: np.ndarray, t: np.ndarray) -> np.ndarray:
-    n = values.shape[0]
-    i0 = np.clip(np.floor(t).astype(np.int64), 0, max(n - 2, 0))
-    w = (t - i0).reshape((-1,) + (1,) * (values.ndim - 1))
-    i1 = np.minimum(i0 + 1, n - 1)
-    return values[i0] * (1 - w) + values[i1] * w
 
 
 def limb_signals(positions: np.ndarray) -> np.ndarray:
@@ -74,8 +66,7 @@ def limb_signals(positions: np.ndarray) -> np.ndarray:
     shape (n_frames, 24): the signals whose period is the stride."""
     p = np.asarray(positions, dtype=float)
     rel = p[:, [PERFORMER_INDEX[j] for j in _LIMBS]] - p[:, PERFORMER_INDEX["torso"]][:, None]
-    rot = quat.from_yaw(-heading_from_positions(p))[:, None, :]
-    return quat.rotate(rot, rel).reshape(p.shape[0], -1)
+    return to_facing(rel, heading_from_positions(p)).reshape(p.shape[0], -1)
 
 
 def autocorrelation_period(signals: np.ndarray, min_lag: int, max_lag: int) -> tuple[float, float]:

@@ -10,23 +10,20 @@ first velocities and accelerations, which need two earlier frames).
 
 from __future__ import annotations
 
-from itertools import combinations
-
 import numpy as np
 
+from ..core.conventions import PERFORMER_INDEX
 from .pose import (
-    _SCALAR_COLS,
     BASE_WIDTH,
+    DOT_PAIRS,
     EXP_CLIP,
-    SCALAR_FAMILIES,
-    VECTOR_FAMILIES,
+    KERNEL_BLOCKS,
+    MUL_PAIRS,
+    SCALAR_COLUMNS,
+    VECTOR_COLUMNS,
     PoseFeatureSpec,
-    _vector_slices,
     base_features,
 )
-
-_DOT_PAIRS = list(combinations(range(len(VECTOR_FAMILIES)), 2))
-_MUL_PAIRS = list(combinations(range(len(SCALAR_FAMILIES)), 2))
 
 
 class FeatureEvaluator:
@@ -47,40 +44,31 @@ class FeatureEvaluator:
             raise ValueError(f"columns must lie in 0..{spec.n_features - 1}")
         self.spec = spec
         self.columns = cols
-        marker_slot = np.array([spec.markers.index(spec.markers[c // spec.marker_width]) for c in cols], dtype=np.int64)
-        from ..core.conventions import PERFORMER_INDEX
-
-        joint = np.array([PERFORMER_INDEX[spec.markers[s]] for s in marker_slot], dtype=np.int64)
+        joint = np.array([PERFORMER_INDEX[spec.markers[c // spec.marker_width]] for c in cols], dtype=np.int64)
         k = cols % spec.marker_width
-        vslices = _vector_slices()
+        # each block's first column in a marker's block: base, then KERNEL_BLOCKS in order
+        start = dict(zip(["base", *(b for b, _ in KERNEL_BLOCKS)],
+                         np.cumsum([0, BASE_WIDTH, *(w for _, w in KERNEL_BLOCKS[:-1])]).tolist(), strict=True))
         self._kind_sel: dict[str, np.ndarray] = {}
         self._idx: dict[str, tuple[np.ndarray, ...]] = {}
 
         def flat(j, c):
             return j * BASE_WIDTH + c
 
-        sel = k < BASE_WIDTH
-        self._kind_sel["base"] = np.flatnonzero(sel)
-        self._idx["base"] = (flat(joint[sel], k[sel]),)
-        sel = (k >= BASE_WIDTH) & (k < 2 * BASE_WIDTH)
-        self._kind_sel["sq"] = np.flatnonzero(sel)
-        self._idx["sq"] = (flat(joint[sel], k[sel] - BASE_WIDTH),)
-        sel = (k >= 2 * BASE_WIDTH) & (k < 3 * BASE_WIDTH)
-        self._kind_sel["exp"] = np.flatnonzero(sel)
-        self._idx["exp"] = (flat(joint[sel], k[sel] - 2 * BASE_WIDTH),)
-        d0 = 3 * BASE_WIDTH
-        sel = (k >= d0) & (k < d0 + len(_DOT_PAIRS))
-        pairs = np.array(_DOT_PAIRS)[k[sel] - d0] if sel.any() else np.zeros((0, 2), int)
-        starts = np.array([s.start for s in vslices])
-        ia = flat(joint[sel][:, None], starts[pairs[:, 0]][:, None] + np.arange(3)) if sel.any() else np.zeros((0, 3), int)
-        ib = flat(joint[sel][:, None], starts[pairs[:, 1]][:, None] + np.arange(3)) if sel.any() else np.zeros((0, 3), int)
+        for kind in ("base", "sq", "exp"):
+            sel = (k >= start[kind]) & (k < start[kind] + BASE_WIDTH)
+            self._kind_sel[kind] = np.flatnonzero(sel)
+            self._idx[kind] = (flat(joint[sel], k[sel] - start[kind]),)
+        sel = (k >= start["dot"]) & (k < start["dot"] + len(DOT_PAIRS))
+        pairs = np.array(DOT_PAIRS)[k[sel] - start["dot"]].reshape(-1, 2)
+        ia = flat(joint[sel][:, None], VECTOR_COLUMNS[pairs[:, 0]][:, None] + np.arange(3))
+        ib = flat(joint[sel][:, None], VECTOR_COLUMNS[pairs[:, 1]][:, None] + np.arange(3))
         self._kind_sel["dot"] = np.flatnonzero(sel)
         self._idx["dot"] = (ia, ib)
-        m0 = d0 + len(_DOT_PAIRS)
-        sel = k >= m0
-        mp = np.array(_MUL_PAIRS)[k[sel] - m0] if sel.any() else np.zeros((0, 2), int)
+        sel = k >= start["mul"]
+        mp = np.array(MUL_PAIRS)[k[sel] - start["mul"]].reshape(-1, 2)
         self._kind_sel["mul"] = np.flatnonzero(sel)
-        self._idx["mul"] = (flat(joint[sel], _SCALAR_COLS[mp[:, 0]]), flat(joint[sel], _SCALAR_COLS[mp[:, 1]]))
+        self._idx["mul"] = (flat(joint[sel], SCALAR_COLUMNS[mp[:, 0]]), flat(joint[sel], SCALAR_COLUMNS[mp[:, 1]]))
         self._out = np.zeros(cols.size)
 
     @property

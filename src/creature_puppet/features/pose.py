@@ -1,14 +1,14 @@
 """Performer pose features (thesis Table 3.1), heading-normalised and vectorised over frames.
 
-For every one of the 15 markers the base block has 38 columns:
+For every one of the 15 markers the base block has 38 columns, in this order (``BASE_BLOCKS``):
 
 ==================  ====  =====================================================
 family              size  meaning
 ==================  ====  =====================================================
 ``pos``             3     position: horizontal part from the stage origin, height absolute
 ``root_pos``        3     position relative to the root (torso)
-``root_dist``       1     distance from the root
 ``disp_parent``     3     displacement from the parent joint
+``root_dist``       1     distance from the root
 ``height``          1     height above the ground
 ``angle``           1     joint angle at the parent (between the parent's two bones)
 ``disp_<ee>``       3 x5  displacement from each of the 5 end effectors
@@ -28,8 +28,13 @@ accelerations would win it whatever they mean.
 
 Vector features are expressed in the performer's facing frame (rotation about +Y by minus the
 heading), so turning the body does not change their meaning; the x axis of that frame is the
-performer's left, z forward, y up. Positions are scaled by ``REFERENCE_HEIGHT_M / height``
-before anything is computed, so performers of any size give the same features.
+performer's left, z forward, y up. Positions are scaled by the performer calibration's ``scale``
+(:class:`creature_puppet.core.calibration.PerformerCalibration`) before anything is computed, so
+performers of any size give the same features.
+
+The layout is declared once, in ``BASE_BLOCKS`` and ``KERNEL_BLOCKS``; the family lists, column
+offsets, pair lists and widths below are derived from them, and :func:`base_features` fills its
+columns in ``BASE_BLOCKS`` order.
 """
 
 from __future__ import annotations
@@ -40,30 +45,51 @@ from itertools import combinations
 
 import numpy as np
 
-from ..core import quat
 from ..core.conventions import (
     END_EFFECTORS,
     N_PERFORMER_JOINTS,
     PERFORMER_INDEX,
     PERFORMER_JOINTS,
     PERFORMER_PARENTS,
-    REFERENCE_HEIGHT_M,
 )
-from ..core.motion import heading_from_positions
+from ..core.calibration import reference_scale
+from ..core.geometry import heading_from_positions, to_facing
 
-#: The 10 three-component families, in column order.
-VECTOR_FAMILIES: tuple[str, ...] = (
-    "pos",
-    "root_pos",
-    "disp_parent",
-    *(f"disp_{e}" for e in END_EFFECTORS),
-    "vel",
-    "acc",
+#: The base block of one marker: (family, width) in column order. Everything else about the
+#: layout (the families, the offsets, the kernel widths, the marker width) is derived from it.
+BASE_BLOCKS: tuple[tuple[str, int], ...] = (
+    ("pos", 3),
+    ("root_pos", 3),
+    ("disp_parent", 3),
+    ("root_dist", 1),
+    ("height", 1),
+    ("angle", 1),
+    *((f"disp_{e}", 3) for e in END_EFFECTORS),
+    *((f"dist_{e}", 1) for e in END_EFFECTORS),
+    ("vel", 3),
+    ("acc", 3),
 )
+#: Column of each base family's first component in a marker's base block.
+BASE_OFFSETS: dict[str, int] = dict(zip([f for f, _ in BASE_BLOCKS],
+                                        np.cumsum([0] + [w for _, w in BASE_BLOCKS[:-1]]).tolist(), strict=True))
+#: The 10 three-component families, in column order.
+VECTOR_FAMILIES: tuple[str, ...] = tuple(f for f, w in BASE_BLOCKS if w == 3)
 #: The 8 scalar families, in column order.
-SCALAR_FAMILIES: tuple[str, ...] = ("root_dist", "height", "angle", *(f"dist_{e}" for e in END_EFFECTORS))
-#: Width of the base block of one marker.
-BASE_WIDTH = 3 * len(VECTOR_FAMILIES) + len(SCALAR_FAMILIES)
+SCALAR_FAMILIES: tuple[str, ...] = tuple(f for f, w in BASE_BLOCKS if w == 1)
+#: Base-block column of the first component of each vector family, shape (10,), int.
+VECTOR_COLUMNS: np.ndarray = np.array([BASE_OFFSETS[f] for f in VECTOR_FAMILIES], dtype=np.int64)
+#: Base-block column of each scalar family, shape (8,), int.
+SCALAR_COLUMNS: np.ndarray = np.array([BASE_OFFSETS[f] for f in SCALAR_FAMILIES], dtype=np.int64)
+#: Width of the base block of one marker (38).
+BASE_WIDTH: int = sum(w for _, w in BASE_BLOCKS)
+#: The pairs of vector families (``dot``) and of scalar families (``mul``), in column order.
+DOT_PAIRS: tuple[tuple[int, int], ...] = tuple(combinations(range(len(VECTOR_FAMILIES)), 2))
+MUL_PAIRS: tuple[tuple[int, int], ...] = tuple(combinations(range(len(SCALAR_FAMILIES)), 2))
+#: The kernel blocks after the base block: (kernel, width) in column order.
+KERNEL_BLOCKS: tuple[tuple[str, int], ...] = (("sq", BASE_WIDTH), ("exp", BASE_WIDTH), ("dot", len(DOT_PAIRS)),
+                                              ("mul", len(MUL_PAIRS)))
+#: Columns per marker with the kernels (187).
+MARKER_WIDTH: int = BASE_WIDTH + sum(w for _, w in KERNEL_BLOCKS)
 #: Velocities are multiplied by this time (seconds) and accelerations by its square.
 TIME_SCALE_S = 0.1
 #: ``exp`` kernels are taken of values clipped to this magnitude (a safeguard: scaled base features stay far below it).
@@ -98,20 +124,15 @@ class PoseFeatureSpec:
     markers: tuple[str, ...] = PERFORMER_JOINTS
     kernels: bool = True
 
-    @cached_property
+    @property
     def blocks(self) -> list[tuple[str, int]]:
-        """(family, width) of one marker's block, in column order."""
-        base = [(f, 3) for f in VECTOR_FAMILIES[:3]] + [("root_dist", 1)] + [("height", 1), ("angle", 1)]
-        base += [(f"disp_{e}", 3) for e in END_EFFECTORS] + [(f"dist_{e}", 1) for e in END_EFFECTORS]
-        base += [("vel", 3), ("acc", 3)]
-        assert sum(w for _, w in base) == BASE_WIDTH
-        if not self.kernels:
-            return base
-        return base + [("sq", BASE_WIDTH), ("exp", BASE_WIDTH), ("dot", 45), ("mul", 28)]
+        """(family, width) of one marker's block, in column order (``BASE_BLOCKS``, then with
+        kernels ``KERNEL_BLOCKS``)."""
+        return list(BASE_BLOCKS + (KERNEL_BLOCKS if self.kernels else ()))
 
     @property
     def marker_width(self) -> int:
-        """Columns per marker: 38 without kernels, 187 with."""
+        """Columns per marker: ``BASE_WIDTH`` (38) without kernels, ``MARKER_WIDTH`` (187) with."""
         return sum(w for _, w in self.blocks)
 
     @property
@@ -122,7 +143,7 @@ class PoseFeatureSpec:
     @cached_property
     def _base_names(self) -> list[str]:
         out = []
-        for fam, w in PoseFeatureSpec(kernels=False).blocks:
+        for fam, w in BASE_BLOCKS:
             out += [f"{fam}.{a}" for a in "xyz"] if w == 3 else [fam]
         return out
 
@@ -137,8 +158,8 @@ class PoseFeatureSpec:
             if self.kernels:
                 out += [f"sq({n})" for n in base]
                 out += [f"exp({n})" for n in base]
-                out += [f"dot({m}.{a},{m}.{b})" for a, b in combinations(VECTOR_FAMILIES, 2)]
-                out += [f"mul({m}.{a},{m}.{b})" for a, b in combinations(SCALAR_FAMILIES, 2)]
+                out += [f"dot({m}.{VECTOR_FAMILIES[a]},{m}.{VECTOR_FAMILIES[b]})" for a, b in DOT_PAIRS]
+                out += [f"mul({m}.{SCALAR_FAMILIES[a]},{m}.{SCALAR_FAMILIES[b]})" for a, b in MUL_PAIRS]
         assert len(out) == self.n_features
         return tuple(out)
 
@@ -179,23 +200,6 @@ class PoseFeatureSpec:
         return np.flatnonzero(np.isin(self.marker_of, list(want)))
 
 
-def facing_frame(positions: np.ndarray) -> np.ndarray:
-    """Rotations (n_frames, 4) that take world vectors into the performer's facing frame."""
-    return quat.from_yaw(-heading_from_positions(positions))
-
-
-def _to_facing(v: np.ndarray, cos_h: np.ndarray, sin_h: np.ndarray) -> np.ndarray:
-    """Rotate vectors (n, ..., 3) about +Y by minus the heading whose cosine and sine are (n,)."""
-    shape = (-1,) + (1,) * (v.ndim - 2)
-    c = cos_h.reshape(shape)
-    s = sin_h.reshape(shape)
-    out = np.empty_like(v)
-    out[..., 0] = c * v[..., 0] - s * v[..., 2]
-    out[..., 1] = v[..., 1]
-    out[..., 2] = s * v[..., 0] + c * v[..., 2]
-    return out
-
-
 def base_features(positions: np.ndarray, fps: float, *, ground_height: float = 0.0,
                   origin: np.ndarray | None = None) -> np.ndarray:
     """The 38 base features of every marker.
@@ -214,33 +218,12 @@ def base_features(positions: np.ndarray, fps: float, *, ground_height: float = 0
     """
     p = np.asarray(positions, dtype=float)
     n = p.shape[0]
-    h = heading_from_positions(p)
-    ch, sh = np.cos(h), np.sin(h)
     if origin is None:
         origin = np.array([p[0, _ROOT, 0], ground_height, p[0, _ROOT, 2]])
     parents = _PARENTS_OR_ROOT
-
-    pos_rel = p - origin
-    pos = _to_facing(pos_rel, ch, sh)
-    pos[..., 1] = p[..., 1] - ground_height
     root_vec = p - p[:, _ROOT : _ROOT + 1]
-    root_pos = _to_facing(root_vec, ch, sh)
-    root_dist = np.linalg.norm(root_vec, axis=-1)
-    disp_parent = _to_facing(p - p[:, parents], ch, sh)
-    height = p[..., 1] - ground_height
-    # joint angle at the parent: between the bone parent->joint and parent->grandparent
-    gp = _GP
     bone = p - p[:, parents]
-    up_ref = np.broadcast_to(np.array([0.0, 1.0, 0.0]), bone.shape)
-    other = np.where((gp >= 0)[None, :, None], p[:, np.maximum(gp, 0)] - p[:, parents], up_ref)
-    # the root (and its children, whose parent has no parent) measure against the vertical
-    cos = np.sum(bone * other, -1) / np.maximum(np.linalg.norm(bone, axis=-1) * np.linalg.norm(other, axis=-1), 1e-9)
-    root_bone = p[:, PERFORMER_INDEX["neck"]] - p[:, _ROOT]
-    cos[:, _ROOT] = root_bone[:, 1] / np.maximum(np.linalg.norm(root_bone, axis=-1), 1e-9)
-    angle = np.arccos(np.clip(cos, -1.0, 1.0))
     ee_vec = p[:, :, None, :] - p[:, None, _EE, :]  # (n, 15, 5, 3)
-    disp_ee = _to_facing(ee_vec, ch, sh)
-    dist_ee = np.linalg.norm(ee_vec, axis=-1)
     vel_w = np.zeros_like(p)
     if n > 1:
         vel_w[1:] = (p[1:] - p[:-1]) * fps
@@ -249,21 +232,40 @@ def base_features(positions: np.ndarray, fps: float, *, ground_height: float = 0
     if n > 2:
         acc_w[1:] = (vel_w[1:] - vel_w[:-1]) * fps
         acc_w[:2] = acc_w[2]
-    vel = _to_facing(vel_w, ch, sh) * TIME_SCALE_S
-    acc = _to_facing(acc_w, ch, sh) * TIME_SCALE_S**2
-    cols = [pos, root_pos, disp_parent, root_dist[..., None], height[..., None], angle[..., None],
-            disp_ee.reshape(n, N_PERFORMER_JOINTS, 15), dist_ee, vel, acc]
-    out = np.concatenate(cols, axis=-1)
+    # every vector family at once, (n, 15, 10, 3) in VECTOR_FAMILIES order, into the facing frame
+    world = {"pos": p - origin, "root_pos": root_vec, "disp_parent": bone, "vel": vel_w * TIME_SCALE_S,
+             "acc": acc_w * TIME_SCALE_S**2, **{f"disp_{e}": ee_vec[:, :, k] for k, e in enumerate(END_EFFECTORS)}}
+    vec = to_facing(np.stack([world[f] for f in VECTOR_FAMILIES], axis=2), heading_from_positions(p))
+    vec[:, :, VECTOR_FAMILIES.index("pos"), 1] = p[..., 1] - ground_height
+    # joint angle at the parent: between the bone parent->joint and parent->grandparent
+    gp = _GP
+    up_ref = np.broadcast_to(np.array([0.0, 1.0, 0.0]), bone.shape)
+    other = np.where((gp >= 0)[None, :, None], p[:, np.maximum(gp, 0)] - p[:, parents], up_ref)
+    # the root (and its children, whose parent has no parent) measure against the vertical
+    cos = np.sum(bone * other, -1) / np.maximum(np.linalg.norm(bone, axis=-1) * np.linalg.norm(other, axis=-1), 1e-9)
+    root_bone = p[:, PERFORMER_INDEX["neck"]] - p[:, _ROOT]
+    cos[:, _ROOT] = root_bone[:, 1] / np.maximum(np.linalg.norm(root_bone, axis=-1), 1e-9)
+    dist_ee = np.linalg.norm(ee_vec, axis=-1)
+    scalars = {"root_dist": np.linalg.norm(root_vec, axis=-1), "height": p[..., 1] - ground_height,
+               "angle": np.arccos(np.clip(cos, -1.0, 1.0)),
+               **{f"dist_{e}": dist_ee[:, :, k] for k, e in enumerate(END_EFFECTORS)}}
+    fams = {f: vec[:, :, k] for k, f in enumerate(VECTOR_FAMILIES)}
+    fams.update((f, v[..., None]) for f, v in scalars.items())
+    out = np.concatenate([fams[f] for f, _ in BASE_BLOCKS], axis=-1)
     assert out.shape[-1] == BASE_WIDTH
     return out
 
 
-def _vector_slices() -> list[slice]:
-    starts = [0, 3, 6] + [12 + 3 * k for k in range(5)] + [32, 35]
-    return [slice(s, s + 3) for s in starts]
-
-
-_SCALAR_COLS = np.array([9, 10, 11, 27, 28, 29, 30, 31])
+def kernel_features(base: np.ndarray) -> np.ndarray:
+    """The kernel blocks (``KERNEL_BLOCKS``: sq, exp, dot, mul) of base features (..., BASE_WIDTH)
+    -> (..., MARKER_WIDTH - BASE_WIDTH)."""
+    vec = base[..., VECTOR_COLUMNS[:, None] + np.arange(3)]  # (..., 10, 3)
+    ia, ib = np.array(DOT_PAIRS).T
+    dots = np.sum(vec[..., ia, :] * vec[..., ib, :], axis=-1)
+    sc = base[..., SCALAR_COLUMNS]
+    ja, jb = np.array(MUL_PAIRS).T
+    muls = sc[..., ja] * sc[..., jb]
+    return np.concatenate([base**2, np.exp(np.clip(base, -EXP_CLIP, EXP_CLIP)), dots, muls], axis=-1)
 
 
 def pose_features(
@@ -281,9 +283,9 @@ def pose_features(
     positions : ndarray of shape (n_frames, 15, 3), metres, Y up, grounded.
     fps : frames per second.
     spec : the layout (default: all markers with kernels).
-    height_m : the performer's upright head-joint height over the feet (see
-        :meth:`creature_puppet.core.motion.PerformerMotion.upright_height`); positions are
-        scaled by ``REFERENCE_HEIGHT_M * STANDING_RATIO / height_m``. Default: no scaling.
+    height_m : the performer's height, ``PerformerCalibration.height_m`` (see
+        :mod:`creature_puppet.core.calibration`); positions are scaled by its
+        :func:`~creature_puppet.core.calibration.reference_scale`. Default: no scaling.
 
     Returns
     -------
@@ -302,22 +304,6 @@ def pose_features(
     base = base[:, sel]
     if not spec.kernels:
         return base.reshape(p.shape[0], -1)
-    vec = [base[..., s] for s in _vector_slices()]
-    dots = np.stack([np.sum(a * b, axis=-1) for a, b in combinations(vec, 2)], axis=-1)
-    sc = base[..., _SCALAR_COLS]
-    muls = np.stack([sc[..., a] * sc[..., b] for a, b in combinations(range(8), 2)], axis=-1)
-    out = np.concatenate([base, base**2, np.exp(np.clip(base, -EXP_CLIP, EXP_CLIP)), dots, muls], axis=-1)
+    out = np.concatenate([base, kernel_features(base)], axis=-1)
+    assert out.shape[-1] == spec.marker_width
     return out.reshape(p.shape[0], -1)
-
-
-#: Head-joint height over the foot joints of a standing person of REFERENCE_HEIGHT_M stature
-#: (the head joint is below the top of the head, the foot joints above the soles).
-STANDING_RATIO = 0.87
-
-
-def reference_scale(height_m: float) -> float:
-    """Factor that brings a performer whose head joint stands ``height_m`` above the foot
-    joints to the reference stature (``REFERENCE_HEIGHT_M``)."""
-    if not height_m > 0:
-        raise ValueError(f"height_m must be positive, got {height_m}")
-    return REFERENCE_HEIGHT_M * STANDING_RATIO / height_m

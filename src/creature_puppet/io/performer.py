@@ -17,14 +17,13 @@ from __future__ import annotations
 
 import csv
 import json
-import math
 from pathlib import Path
 
 import numpy as np
 
 from ..core.conventions import DEFAULT_FPS, N_PERFORMER_JOINTS, PERFORMER_JOINTS
 from ..core.errors import InputError
-from ..core.motion import PerformerMotion
+from ..core.motion import PerformerMotion, resample_linear
 from .files import atomic_write
 
 FORMAT_NAME = "creature-puppet/performer"
@@ -56,25 +55,6 @@ KINECT_V1_MAP: dict[str, str] = {
     "r_knee": "KneeRight",
     "r_foot": "AnkleRight",
 }
-
-
-def resample_by_time(times: np.ndarray, positions: np.ndarray, fps: float) -> np.ndarray:
-    """Resample positions (n_frames, ...) taken at increasing ``times`` (n_frames,) seconds to a
-    uniform ``fps`` starting at ``times[0]``, by linear interpolation."""
-    times = np.asarray(times, dtype=float)
-    positions = np.asarray(positions, dtype=float)
-    if times.ndim != 1 or times.shape[0] != positions.shape[0]:
-        raise ValueError(f"times: expected shape ({positions.shape[0]},), got {times.shape}")
-    if np.any(np.diff(times) <= 0):
-        raise ValueError("times must be strictly increasing")
-    t = times - times[0]
-    n_new = int(math.floor(t[-1] * fps + 1e-6)) + 1
-    new_t = np.arange(n_new) / fps
-    flat = positions.reshape(positions.shape[0], -1)
-    out = np.empty((n_new, flat.shape[1]))
-    for k in range(flat.shape[1]):
-        out[:, k] = np.interp(new_t, t, flat[:, k])
-    return out.reshape((n_new,) + positions.shape[1:])
 
 
 def _regular(times: np.ndarray, tol: float = 0.05) -> tuple[bool, float]:
@@ -185,7 +165,7 @@ def read_performer_csv(path: str | Path, *, fps: float | None = None) -> Perform
         regular, dt = _regular(times)
         rate = fps or float(round(1.0 / dt)) or 1.0 / dt
         if not regular or fps is not None:
-            pos = resample_by_time(times, pos, rate)
+            pos = resample_linear(pos, None, rate, times=times)
             labels = []
     return PerformerMotion(positions=pos, fps=rate, name=path.stem, labels=labels or None)
 
@@ -256,7 +236,7 @@ def read_kinect_v1(path: str | Path, *, fps: float = DEFAULT_FPS, timestamp_unit
     keep = sel[tracked[sel]]
     idx = [KINECT_V1_JOINTS.index(KINECT_V1_MAP[j]) for j in PERFORMER_JOINTS]
     pos = joints[keep][:, idx, :3]
-    pos = resample_by_time(times[keep], pos, fps)
+    pos = resample_linear(pos, None, fps, times=times[keep])
     return PerformerMotion(positions=pos, fps=fps, name=path.stem).grounded()
 
 

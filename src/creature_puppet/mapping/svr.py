@@ -16,7 +16,7 @@ import numpy as np
 from sklearn.svm import SVR
 
 from ..config import Parameters
-from ..features.pose import BASE_WIDTH
+from ..features.pose import BASE_WIDTH, MARKER_WIDTH
 from .feature_mapping import MappingInputs
 
 
@@ -111,7 +111,7 @@ def _base_columns(candidates: np.ndarray, marker_width: int) -> np.ndarray:
     return candidates[(candidates % marker_width) < BASE_WIDTH]
 
 
-def design_svr_mapping(inputs: MappingInputs, params: Parameters | None = None, *, marker_width: int = 187,
+def design_svr_mapping(inputs: MappingInputs, params: Parameters | None = None, *, marker_width: int = MARKER_WIDTH,
                        C: float = 1.0) -> SvrPoseMapping:
     """Fit one RBF SVR per active DOF on the cycle samples and the mean pose.
 
