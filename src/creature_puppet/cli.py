@@ -54,8 +54,7 @@ def _info_bvh(path: Path, args: argparse.Namespace) -> dict:
         "up_axis": report["up"],
         "joint_map": report["joint_map"],
         "performer_joints": report["joints"],
-        "standing_height_m": round(motion.standing_height(), 3),
-        "upright_height_m": round(motion.upright_height(), 3),
+        "height_m": round(motion.calibration().height_m, 3),
     }
 
 
@@ -70,7 +69,7 @@ def _info_performer(path: Path) -> dict:
         "frames": m.n_frames,
         "fps": m.fps,
         "duration_s": round(m.duration_s, 3),
-        "standing_height_m": round(m.standing_height(), 3),
+        "height_m": round(m.calibration().height_m, 3),
     }
 
 
@@ -163,7 +162,7 @@ def cmd_convert(args: argparse.Namespace) -> int:
     motion = read_performer(src, fps=args.fps, joint_map=args.joint_map, scale=args.scale, up=args.up)
     write_performer(dst, motion)
     print(f"wrote {dst}: 15-joint performer, {motion.n_frames} frames at {motion.fps:g} fps, "
-          f"standing height {motion.standing_height():.2f} m")
+          f"height {motion.calibration().height_m:.2f} m")
     return 0
 
 
@@ -386,12 +385,12 @@ def cmd_features(args: argparse.Namespace) -> int:
     src = Path(args.file)
     motion = read_performer(src, fps=args.fps, joint_map=args.joint_map, scale=args.scale, up=args.up)
     spec = PoseFeatureSpec()
-    X = pose_features(motion.positions, motion.fps, spec, height_m=motion.upright_height())
+    X = pose_features(motion.positions, motion.fps, spec, height_m=motion.calibration().height_m)
     families: dict[str, int] = {}
     for name in spec.names:
         fam = name.split("(")[0] if "(" in name else name.split(".")[1]
         families[fam] = families.get(fam, 0) + 1
-    print(f"{src}: {motion.n_frames} frames at {motion.fps:g} fps, standing height {motion.standing_height():.2f} m")
+    print(f"{src}: {motion.n_frames} frames at {motion.fps:g} fps, height {motion.calibration().height_m:.2f} m")
     print(f"{X.shape[1]} features = 15 markers x {spec.marker_width}")
     for fam, n in families.items():
         print(f"  {fam:<14} {n:5d}")
@@ -511,7 +510,7 @@ def build_parser() -> argparse.ArgumentParser:
         "info",
         help="describe a BVH, glTF/GLB or performer file",
         description="Describe a file: joints, frames, fps, duration; for glTF the animations with durations "
-        "and whether each loops; for BVH the detected units, up axis, joint map and standing height.",
+        "and whether each loops; for BVH the detected units, up axis, joint map and performer height.",
     )
     p.add_argument("file", help="a .bvh, .glb, .gltf, or performer .json/.csv file")
     p.add_argument("--json", action="store_true", help="print JSON instead of text")

@@ -39,7 +39,7 @@ except ImportError:  # before the demo spec moved into the package
 def _units(heldout, n_clips=40):
     """Unit features (stride L) of a spread of held-out clips."""
     labelled, _ = heldout
-    X = [unit_features(m.positions, m.fps, height_m=m.standing_height(), stride=10) for m, _ in labelled[::5][:n_clips]]
+    X = [unit_features(m.positions, m.fps, height_m=m.calibration().height_m, stride=10) for m, _ in labelled[::5][:n_clips]]
     return np.concatenate(X)
 
 
@@ -65,7 +65,7 @@ def test_numpy_decision_function_equals_sklearn_on_real_units(fox_classifier, he
 def test_per_unit_call_matches_the_batch(fox_classifier, heldout):
     clf, _ = fox_classifier
     m = heldout[0][0][0]
-    h = m.standing_height()
+    h = m.calibration().height_m
     X = unit_features(m.positions, m.fps, height_m=h, stride=10)
     for k in (0, 3):
         x = window_features(m.positions[10 * k : 10 * k + 10], 30.0, height_m=h, spec=clf.features_)

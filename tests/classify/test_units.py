@@ -33,9 +33,9 @@ def test_layout_is_declared():
 
 
 def test_every_window_and_strided_units(walk):
-    X = unit_features(walk.positions, walk.fps, height_m=walk.standing_height())
+    X = unit_features(walk.positions, walk.fps, height_m=walk.calibration().height_m)
     assert X.shape == (walk.n_frames - 9, 1134) and np.all(np.isfinite(X))
-    Xs = unit_features(walk.positions, walk.fps, height_m=walk.standing_height(), stride=10)
+    Xs = unit_features(walk.positions, walk.fps, height_m=walk.calibration().height_m, stride=10)
     starts = unit_starts(walk.n_frames, unit_frames=10, stride=10)
     assert Xs.shape[0] == walk.n_frames // 10 == starts.size
     assert np.array_equal(Xs, X[starts])
@@ -45,7 +45,7 @@ def test_every_window_and_strided_units(walk):
 
 
 def test_window_features_equal_the_batch_and_read_a_ring_buffer(walk):
-    h = walk.standing_height()
+    h = walk.calibration().height_m
     X = unit_features(walk.positions, walk.fps, height_m=h)
     for start in (0, 37, 150):
         w = walk.positions[start : start + 10]
@@ -59,7 +59,7 @@ def test_window_features_equal_the_batch_and_read_a_ring_buffer(walk):
 def test_sixty_hz_input_is_resampled_first(data_root):
     raw = read_performer(data_root / CMU_WALK)
     assert abs(raw.fps - 60.0) < 0.01
-    h = raw.standing_height()
+    h = raw.calibration().height_m
     a = unit_features(raw.positions, raw.fps, height_m=h)
     b = unit_features(raw.resample(30.0).positions, 30.0, height_m=h)
     assert np.allclose(a, b, atol=1e-12)
@@ -67,7 +67,7 @@ def test_sixty_hz_input_is_resampled_first(data_root):
 
 def test_invariant_to_heading_and_stage_position(walk):
     p = walk.positions
-    h = walk.standing_height()
+    h = walk.calibration().height_m
     base = unit_features(p, walk.fps, height_m=h)
     for yaw in (np.pi / 2, np.pi, -2.3):  # e.g. walking away from the camera instead of toward it
         turned = quat.rotate(quat.from_yaw(np.array(yaw)), p) + np.array([4.0, 0.0, -7.0])
@@ -76,12 +76,12 @@ def test_invariant_to_heading_and_stage_position(walk):
 
 def test_invariant_to_performer_size(walk):
     p = walk.positions
-    h = walk.standing_height()
+    h = walk.calibration().height_m
     base = unit_features(p, walk.fps, height_m=h)
     for k in (0.7, 1.35):
         scaled = walk.scaled(k)
-        assert np.isclose(scaled.standing_height(), k * h)
-        assert np.allclose(unit_features(scaled.positions, walk.fps, height_m=scaled.standing_height()), base, atol=1e-9)
+        assert np.isclose(scaled.calibration().height_m, k * h)
+        assert np.allclose(unit_features(scaled.positions, walk.fps, height_m=scaled.calibration().height_m), base, atol=1e-9)
 
 
 def test_torso_relative_means_in_place_equals_travelling(walk):
@@ -89,14 +89,14 @@ def test_torso_relative_means_in_place_equals_travelling(walk):
     p = walk.positions.copy()
     torso = p[:, PERFORMER_INDEX["torso"]] * np.array([1.0, 0.0, 1.0])
     in_place = p - torso[:, None, :]
-    h = walk.standing_height()
+    h = walk.calibration().height_m
     assert np.allclose(unit_features(in_place, walk.fps, height_m=h), unit_features(p, walk.fps, height_m=h), atol=1e-9)
 
 
 def test_in_unit_turning_stays_visible(walk):
     # a turn inside the unit changes the features; one heading per unit, not per frame
     p = walk.positions[:10]
-    h = walk.standing_height()
+    h = walk.calibration().height_m
     yaw = np.linspace(0.0, 0.8, 10)
     turning = quat.rotate(quat.from_yaw(yaw)[:, None, :], p)
     assert not np.allclose(window_features(turning, 30.0, height_m=h), window_features(p, 30.0, height_m=h), atol=1e-3)

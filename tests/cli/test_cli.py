@@ -54,7 +54,7 @@ def test_info_bvh_reports_units_up_and_height(capsys, data_root):
     code, out, _ = run(capsys, "info", data_root / CMU_WALK, "--json")
     info = json.loads(out)
     assert code == 0 and info["frames"] == 209 and abs(info["fps"] - 60) < 0.1
-    assert info["units"] == "cm" and 1.2 < info["standing_height_m"] < 2.0
+    assert info["units"] == "cm" and 1.2 < info["height_m"] < 2.0
     assert info["joint_map"] == "cmu_ccbase"
 
 

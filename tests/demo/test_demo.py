@@ -275,6 +275,11 @@ def _bone_lengths(positions: np.ndarray) -> np.ndarray:
     return np.linalg.norm(positions[:, child] - positions[:, PERFORMER_PARENTS[child]], axis=-1)
 
 
+def _head_over_feet(m):
+    """The demo's ``height_m``: the head joint over the lower foot joint when upright (95th percentile)."""
+    return float(np.percentile(m.joint("head")[:, 1] - _lower_foot(m), 95))
+
+
 def _lower_foot(m) -> np.ndarray:
     i = PERFORMER_INDEX
     return np.minimum(m.positions[:, i["l_foot"], 1], m.positions[:, i["r_foot"], 1])
@@ -314,7 +319,7 @@ def test_feet_on_the_ground(performer):
     run = labels == "run"
     assert np.mean(np.abs(feet[run] - ground) < 1e-9) > 0.4  # mostly one foot down ...
     assert np.any(feet[run] > ground + 0.005)  # ... with flight phases
-    assert performer.standing_height() == pytest.approx(1.7, abs=0.03)
+    assert _head_over_feet(performer) == pytest.approx(1.7, abs=0.03)
 
 
 def test_planted_performer_feet_do_not_slide():
@@ -434,7 +439,7 @@ def test_height_scale_and_seed():
     a = demo_performer(script, height_m=1.7, seed=1)
     b = demo_performer(script, height_m=1.3, seed=1)
     assert np.allclose(b.positions, a.positions * (1.3 / 1.7), atol=1e-9)
-    assert b.standing_height() == pytest.approx(1.3, abs=0.02)
+    assert _head_over_feet(b) == pytest.approx(1.3, abs=0.02)
     again = demo_performer(script, height_m=1.7, seed=1)
     assert np.array_equal(a.positions, again.positions)
     other = demo_performer(script, height_m=1.7, seed=2)

@@ -368,7 +368,7 @@ def test_tpose_first_frame_of_cmu_07_06(parsed, performers) -> None:
     assert p0[IX["l_hand"], 0] - p0[IX["r_hand"], 0] > 1.2
     assert abs(np.degrees(performers[CMU_TPOSE].heading()[0])) < 5
     # and the rest of the clip is an ordinary walk
-    assert 1.4 < performers[CMU_TPOSE].slice(1).standing_height() < 1.8
+    assert 1.4 < performers[CMU_TPOSE].slice(1).calibration().height_m < 1.8
 
 
 def test_scale_and_up_overrides(parsed, performers, tmp_path: Path) -> None:

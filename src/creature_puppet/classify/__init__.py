@@ -1,7 +1,8 @@
 """Motion classifier (SPEC section 2): unit features, the RBF-SVM classifier evaluated in numpy,
 its training set and design from a spec, and its evaluation on held-out clips."""
 
-from .classifier import NON_CYCLIC, PROBABILITY_METHODS, MotionClassifier, ovr_from_ovo
+from ..core.conventions import NON_CYCLIC
+from .classifier import PROBABILITY_METHODS, MotionClassifier, ovr_from_ovo
 from .evaluation import (
     DEFAULT_TRUTH,
     GESTURE_LABELS,

@@ -41,8 +41,6 @@ from sklearn.utils.validation import check_is_fitted, validate_data
 
 from .units import UnitFeatureSpec
 
-#: Name of the background class (every motion that is not one of the spec's cyclic motions).
-NON_CYCLIC = "non_cyclic"
 #: Version of the array layout written by :meth:`MotionClassifier.to_arrays`.
 CLASSIFIER_FORMAT_VERSION = 1
 PROBABILITY_METHODS = ("temperature", "logistic", "sigmoid")

@@ -44,11 +44,11 @@ from typing import Any
 import numpy as np
 
 from ..config import PuppetSpec, load_spec
-from ..core.conventions import PERFORMER_INDEX, UP_AXIS
+from ..core.conventions import NON_CYCLIC, PERFORMER_INDEX, UP_AXIS
+from ..core.calibration import PerformerCalibration
 from ..core.motion import PerformerMotion
-from ..features.pose import reference_scale
 from ..io.assets import DesignData, default_data_root, load_design_data, resolve
-from .classifier import NON_CYCLIC, MotionClassifier, ovr_from_ovo
+from .classifier import MotionClassifier, ovr_from_ovo
 from .training import (
     TrainingSet,
     _unique_motions,
@@ -92,7 +92,7 @@ def airborne_fraction(motion: PerformerMotion, *, clearance_m: float = 0.05) -> 
     p = motion.positions
     feet = np.minimum(p[:, i["l_foot"], UP_AXIS], p[:, i["r_foot"], UP_AXIS])
     floor = np.percentile(feet, 5)
-    clearance = clearance_m / reference_scale(motion.standing_height())
+    clearance = clearance_m / motion.calibration().scale
     return float(np.mean(feet - floor > clearance))
 
 
@@ -101,7 +101,7 @@ def classify_clip(
     motion: PerformerMotion,
     *,
     unit_frames: int | None = None,
-    height_m: float | None = None,
+    calibration: PerformerCalibration | None = None,
     return_proba: bool = False,
 ) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
     """Labels of a clip's non-overlapping units, as the runtime classifies them.
@@ -111,7 +111,8 @@ def classify_clip(
     classifier : a fitted MotionClassifier.
     motion : the clip; resampled to the classifier's rate first.
     unit_frames : L; must equal the classifier's (default: the classifier's).
-    height_m : the performer's standing height (default: estimated from the clip).
+    calibration : the performer's calibration (default: the clip as its own calibration
+        recording, ``motion.calibration()``, as the runtime's ``run_performance`` takes it).
     return_proba : also return the class probabilities.
 
     Returns
@@ -125,8 +126,8 @@ def classify_clip(
     if L != spec.unit_frames:
         raise ValueError(f"unit_frames: the classifier was trained on {spec.unit_frames}-frame units, got {L}")
     m = motion if abs(motion.fps - spec.fps) < 1e-9 else motion.resample(spec.fps)
-    h = m.standing_height() if height_m is None else float(height_m)
-    X = unit_features(m.positions, m.fps, height_m=h, stride=L, spec=spec)
+    cal = motion.calibration() if calibration is None else calibration
+    X = unit_features(m.positions, m.fps, height_m=cal.height_m, stride=L, spec=spec)
     if X.shape[0] == 0:
         empty = np.zeros(0, dtype=classifier.classes_.dtype)
         return (empty, np.zeros((0, classifier.classes_.size))) if return_proba else empty

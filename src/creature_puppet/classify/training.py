@@ -36,6 +36,9 @@ Training windows
                  component at reference height), constant over the window, with the gait's
                  motion kept: a pose no walk or run passes through.
 
+Each clip is normalised by its own calibration (:meth:`PerformerMotion.calibration`, the clip as
+recorded as its own calibration recording), as ``classify`` and the runtime normalise a clip.
+
 Cross-validation groups
 -----------------------
 Each clip is cut into ``n_folds`` contiguous segments; segment ``k`` of every clip forms fold
@@ -56,18 +59,17 @@ from typing import Any
 import numpy as np
 
 from ..config import Parameters
-from ..core.conventions import PERFORMER_INDEX, PERFORMER_MIRROR
+from ..core.conventions import NON_CYCLIC, PERFORMER_INDEX, PERFORMER_MIRROR
+from ..core.geometry import from_facing, mean_heading, to_facing
 from ..core.motion import PerformerMotion, resample_linear
-from ..features.pose import reference_scale
 from ..io.assets import DesignData
-from .classifier import NON_CYCLIC, MotionClassifier
+from .classifier import MotionClassifier
 from .units import UnitFeatureSpec, _unit_block_features
 
 #: The noise kinds of the background class (see the module docstring).
 NOISE_KINDS = ("freeze", "scramble", "offset")
 _LEGS = np.array([PERFORMER_INDEX[m] for m in ("l_hip", "l_knee", "l_foot", "r_hip", "r_knee", "r_foot")])
 _TORSO = PERFORMER_INDEX["torso"]
-_SIDE = tuple(PERFORMER_INDEX[m] for m in ("l_hip", "r_hip", "l_shoulder", "r_shoulder"))
 _ARMS = tuple(
     (np.array([PERFORMER_INDEX[f"{side}_elbow"], PERFORMER_INDEX[f"{side}_hand"]]), PERFORMER_INDEX[f"{side}_shoulder"])
     for side in ("l", "r")
@@ -141,32 +143,16 @@ def _steady(windows: np.ndarray, fps: float, min_activity: float) -> np.ndarray:
     return a >= min_activity * np.median(a)
 
 
-def _facing_cos_sin(windows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """cos and sin of each window's mean heading (as the unit features define it), shape (n, 1, 1)."""
-    side = (windows[:, :, _SIDE[1]] - windows[:, :, _SIDE[0]] + windows[:, :, _SIDE[3]] - windows[:, :, _SIDE[2]]).sum(axis=1)
-    fx, fz = side[:, 2], -side[:, 0]
-    norm = np.maximum(np.hypot(fx, fz), 1e-12)
-    return (fz / norm)[:, None, None], (fx / norm)[:, None, None]
-
-
 def scaled_amplitude(windows: np.ndarray, factor: float) -> np.ndarray:
     """Windows (n, L, 15, 3) whose torso-relative motion about the clip's mean posture is scaled
     by ``factor`` (shorter or longer steps and swings; the torso's path is kept). The mean
     posture is taken in each window's facing frame, so a clip that turns is handled."""
     torso = windows[:, :, _TORSO : _TORSO + 1]
-    rel = windows - torso
-    c, s = _facing_cos_sin(windows)
-    local = np.empty_like(rel)
-    local[..., 0] = c * rel[..., 0] - s * rel[..., 2]
-    local[..., 1] = rel[..., 1]
-    local[..., 2] = s * rel[..., 0] + c * rel[..., 2]
+    heading = mean_heading(windows)
+    local = to_facing(windows - torso, heading)
     mean = local.mean(axis=(0, 1), keepdims=True)
     local = mean + float(factor) * (local - mean)
-    out = np.empty_like(rel)
-    out[..., 0] = c * local[..., 0] + s * local[..., 2]
-    out[..., 1] = local[..., 1]
-    out[..., 2] = -s * local[..., 0] + c * local[..., 2]
-    return out + torso
+    return from_facing(local, heading) + torso
 
 
 def transplant_arms(windows: np.ndarray, donors: np.ndarray, size_ratio: np.ndarray | float = 1.0) -> np.ndarray:
@@ -176,18 +162,12 @@ def transplant_arms(windows: np.ndarray, donors: np.ndarray, size_ratio: np.ndar
     (n,)). A walk with the arms of a wave is still a walk: the creature keeps its gait while
     the performer's arms drive its free parts (SPEC section 4)."""
     out = np.array(windows, dtype=float, copy=True)
-    cw, sw = _facing_cos_sin(windows)
-    cd, sd = _facing_cos_sin(donors)
-    k = np.broadcast_to(np.asarray(size_ratio, dtype=float), (windows.shape[0],))[:, None, None]
+    h_receiver, h_donor = mean_heading(windows), mean_heading(donors)
+    k = np.broadcast_to(np.asarray(size_ratio, dtype=float), (windows.shape[0],))[:, None, None, None]
     for arm, shoulder in _ARMS:
         d = donors[:, :, arm] - donors[:, :, shoulder : shoulder + 1]  # (n, L, 2, 3)
-        x, z = d[..., 0], d[..., 2]
-        lx, lz = cd * x - sd * z, sd * x + cd * z  # into the donor's facing frame
-        e = np.empty_like(d)
-        e[..., 0] = (cw * lx + sw * lz) * k  # out of the receiver's facing frame
-        e[..., 1] = d[..., 1] * k
-        e[..., 2] = (-sw * lx + cw * lz) * k
-        out[:, :, arm] = windows[:, :, shoulder : shoulder + 1] + e
+        # into the donor's facing frame, out of the receiver's
+        out[:, :, arm] = windows[:, :, shoulder : shoulder + 1] + from_facing(to_facing(d, h_donor), h_receiver) * k
     return out
 
 
@@ -321,7 +301,7 @@ def build_training_set(
             continue
         W = _windows(m.positions, L)[::stride]
         starts = np.arange(0, m.n_frames - L + 1, stride)
-        background.append((m, W, starts, _segment_groups(starts, starts + L, m.n_frames, n_folds), m.standing_height()))
+        background.append((m, W, starts, _segment_groups(starts, starts + L, m.n_frames, n_folds), motion.calibration()))
     pool = [(k, i) for k, b in enumerate(background) if b is not None for i in range(b[1].shape[0])]
     pool_clip = np.array([k for k, _ in pool], dtype=np.int64)
     pool_win = np.array([i for _, i in pool], dtype=np.int64)
@@ -333,8 +313,8 @@ def build_training_set(
         clip_names.append(m.name or f"cyclic{ci}")
         if m.n_frames < L:
             continue
-        height = m.standing_height()
-        scale = reference_scale(height)
+        cal = motion.calibration()  # of the clip as recorded, as classify_clip and the runtime take it
+        height, scale = cal.height_m, cal.scale
         W = _windows(m.positions, L)
         starts = np.arange(W.shape[0])
         groups = _segment_groups(starts, starts + L, m.n_frames, n_folds)
@@ -353,7 +333,7 @@ def build_training_set(
                     same = np.flatnonzero(pool_group == g) if g >= 0 else np.arange(pool_group.size)
                     donor[j] = rng.choice(same if same.size else np.arange(pool_group.size))
                 D = np.stack([background[pool_clip[d]][1][pool_win[d]] for d in donor])
-                ratio = height / np.array([background[pool_clip[d]][4] for d in donor])
+                ratio = height / np.array([background[pool_clip[d]][4].height_m for d in donor])
                 add(transplant_arms(W[pick], D, ratio), label, "arms", ci, starts[pick], groups[pick], scale,
                     donor=len(cyclic) + pool_clip[donor])
             for f in cadences:
@@ -382,8 +362,8 @@ def build_training_set(
         clip_names.append(motion.name or f"non_cyclic{ci}")
         if b is None:
             continue
-        m, W, starts, groups, height = b
-        add(W, NON_CYCLIC, "non_cyclic", ci, starts, groups, reference_scale(height))
+        m, W, starts, groups, cal = b
+        add(W, NON_CYCLIC, "non_cyclic", ci, starts, groups, cal.scale)
 
     if not parts["X"]:
         raise ValueError(f"no clip is at least one unit ({L} frames) long")

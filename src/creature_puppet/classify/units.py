@@ -24,11 +24,12 @@ flattened frame-major (frame, marker, axis): 1,134 columns at L = 10.
   much (measured: CMU walk units recognised 0.78 with the torso root, 0.94 with the hips).
 * **Heading-normalised, one heading per unit.** Every frame of a unit is rotated about +Y by
   minus the unit's mean facing (the facing of the summed hip and shoulder side vectors over the
-  unit, as :func:`creature_puppet.core.motion.heading_from_positions`), into a frame whose x axis
+  unit, :func:`creature_puppet.core.geometry.mean_heading`), into a frame whose x axis
   is the performer's left and z forward. A walk toward the camera and one away from it give the
   same features, while turning inside the unit stays visible.
-* **Height-normalised.** Positions are scaled by
-  :func:`creature_puppet.features.pose.reference_scale` of the performer's standing height.
+* **Height-normalised.** Positions are scaled by the performer calibration's ``scale``
+  (:class:`creature_puppet.core.calibration.PerformerCalibration`; the functions take its
+  ``height_m``), the same calibration the runtime and the pose features use.
 * **Weighted.** The upper-body markers (head, neck, shoulders, elbows, hands) are multiplied by
   ``upper_body_weight`` (0.5): a gait is in the legs, and performers' styles differ most in what
   their arms do (hands on hips, arms crossed, swinging wide), so arm posture should not outvote
@@ -48,8 +49,10 @@ import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
 
 from ..core.conventions import DEFAULT_FPS, N_PERFORMER_JOINTS, PERFORMER_INDEX, PERFORMER_JOINTS
+from ..core.calibration import reference_scale
+from ..core.geometry import mean_heading, to_facing
 from ..core.motion import resample_linear
-from ..features.pose import TIME_SCALE_S, reference_scale
+from ..features.pose import TIME_SCALE_S
 
 #: The choices of the root point.
 ROOTS = ("hips", "torso")
@@ -155,21 +158,8 @@ def _unit_block_features(windows: np.ndarray, fps: float, scale: float, spec: Un
         t = PERFORMER_INDEX["torso"]
         root = windows[:, :, t : t + 1]
     rel = (windows[:, :, spec.marker_index] - root) * scale  # (n, L, 14, 3)
-    # one heading per unit: facing of the summed side vectors (right minus left of hips and shoulders)
-    i_lh, i_rh, i_ls, i_rs = _SIDE
-    side = (windows[:, :, i_rh] - windows[:, :, i_lh] + windows[:, :, i_rs] - windows[:, :, i_ls]).sum(axis=1)
-    fx, fz = side[:, 2], -side[:, 0]  # forward = up x side
-    norm = np.hypot(fx, fz)
-    ok = norm > 1e-12
-    c = np.where(ok, fz / np.where(ok, norm, 1.0), 1.0)[:, None, None]  # cos(heading)
-    s = np.where(ok, fx / np.where(ok, norm, 1.0), 0.0)[:, None, None]  # sin(heading)
-    # rotate about +Y by minus the heading (the facing direction goes to +Z), and weight
-    w = spec.marker_weights[None, None, :]
-    x, z = rel[..., 0], rel[..., 2]
-    local = np.empty_like(rel)
-    local[..., 0] = (c * x - s * z) * w
-    local[..., 1] = rel[..., 1] * w
-    local[..., 2] = (s * x + c * z) * w
+    # one heading per unit (the facing of its summed side vectors), the facing direction to +Z
+    local = to_facing(rel, mean_heading(windows)) * spec.marker_weights[:, None]
     vel = np.diff(local, axis=1) * (fps * TIME_SCALE_S)
     acc = np.diff(vel, axis=1) * (fps * TIME_SCALE_S)
     return np.concatenate([local.reshape(n, -1), vel.reshape(n, -1), acc.reshape(n, -1)], axis=1)
@@ -191,8 +181,9 @@ def unit_features(
     positions : ndarray of shape (n_frames, 15, 3) — world positions, metres, Y up.
     fps : frame rate of ``positions``, Hz; resampled to ``spec.fps`` first when it differs.
     unit_frames : L, frames per unit at the internal rate (ignored when ``spec`` is given).
-    height_m : the performer's standing height (head joint over the foot joints, e.g.
-        :meth:`creature_puppet.core.motion.PerformerMotion.standing_height`).
+    height_m : the performer's height, ``PerformerCalibration.height_m`` (e.g.
+        ``PerformerCalibration.from_frames(positions).height_m``, see
+        :mod:`creature_puppet.core.calibration`).
     stride : frames between the starts of consecutive units (1: every window; ``unit_frames``:
         non-overlapping units, as the runtime classifies them).
     spec : the feature layout (default: ``UnitFeatureSpec(unit_frames)``).
@@ -239,7 +230,7 @@ def window_features(
     ----------
     window : ndarray of shape (L, 15, 3) — the unit's frames at the internal rate, metres.
     fps : the internal frame rate, Hz (must equal ``spec.fps``: resample the stream first).
-    height_m : the performer's standing height (calibration).
+    height_m : the performer's height, ``PerformerCalibration.height_m``.
     oldest : index in ``window`` of the oldest frame, for a ring buffer written in place
         (frames ``oldest, oldest + 1, ..., L - 1, 0, ..., oldest - 1`` in time order).
     spec : the feature layout (default: ``UnitFeatureSpec(len(window))``).

@@ -8,8 +8,9 @@ elbow/knee: flexion). Positions are metres, Y up, facing +Z at heading 0, the pe
 
 Conventions of the demo:
 
-* ``height_m`` is the height as :func:`creature_puppet.core.motion.standing_height` measures
-  it: the head joint above the foot joints when standing upright. All bones scale with it.
+* ``height_m`` is the head joint's height above the foot joints when standing upright. All
+  bones scale with it. (The performer calibration estimates height from the leg length, with
+  the proportions of real mocap rigs: 1.45 m for this performer at 1.7 m.)
 * The foot joints are ankles: a planted foot joint is at ``ankle_height(height_m)``
   (0.08 m at 1.7 m) above the ground plane y = 0, never below it.
 * The performer moves in place, as in front of a sensor: the torso joint stays above the

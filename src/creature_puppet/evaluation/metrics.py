@@ -13,6 +13,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from ..core.conventions import PERFORMER_INDEX, PERFORMER_ROOT
+from ..core.geometry import to_facing as facing_frame  # positions (n, ..., 3) by -heading (n,): forward to +Z
 from ..core.motion import heading_from_positions
 
 __all__ = [
@@ -138,18 +139,6 @@ def nearest_designed_distance(dofs: np.ndarray, designed: np.ndarray, span: np.n
         x = a[i:i + chunk]
         sq = (x * x).sum(axis=1)[:, None] + bb[None, :] - 2.0 * x @ b.T
         out[i:i + chunk] = np.sqrt(np.maximum(sq.min(axis=1), 0.0) / m.sum())
-    return out
-
-
-def facing_frame(positions: np.ndarray, heading: np.ndarray) -> np.ndarray:
-    """Positions (n, ..., 3) rotated about +Y by ``-heading`` (n,): the body's forward becomes +Z."""
-    p = np.asarray(positions, dtype=float)
-    c, s = np.cos(heading), np.sin(heading)
-    shape = (-1,) + (1,) * (p.ndim - 2)
-    c, s = c.reshape(shape), s.reshape(shape)
-    out = p.copy()
-    out[..., 0] = p[..., 0] * c - p[..., 2] * s
-    out[..., 2] = p[..., 0] * s + p[..., 2] * c
     return out
 
 

@@ -32,6 +32,7 @@ import numpy as np
 
 from ..core.conventions import PERFORMER_INDEX, PERFORMER_ROOT
 from ..core.errors import InputError
+from ..core.geometry import rotate_y
 from ..core.motion import PerformerMotion, heading_from_positions
 from ..io.assets import DEMO_SCHEME, default_data_root, load_performer
 from ..runtime.puppeteer import NON_CYCLIC
@@ -233,12 +234,7 @@ def _mean_heading(positions: np.ndarray) -> float:
 
 
 def _yaw_about(positions: np.ndarray, angle: float, pivot: np.ndarray) -> np.ndarray:
-    c, s = np.cos(angle), np.sin(angle)
-    p = positions - pivot
-    out = p.copy()
-    out[..., 0] = c * p[..., 0] + s * p[..., 2]
-    out[..., 2] = -s * p[..., 0] + c * p[..., 2]
-    return out + pivot
+    return rotate_y(positions - pivot, angle) + pivot
 
 
 def join_clips(parts: Sequence[PerformerMotion], *, fade_s: float = 0.3) -> tuple[PerformerMotion, list[tuple[int, int]]]:
