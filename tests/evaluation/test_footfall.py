@@ -1,5 +1,5 @@
 """Stance detection and Hildebrand's measures against known answers: constructed feet, the demo
-creature's declared gaits, and the real Fox walk (where features.gait.foot_contacts fails)."""
+creature's declared gaits, and the real Fox walk (where a low-and-slow contact rule fails)."""
 
 import numpy as np
 import pytest
@@ -83,7 +83,7 @@ def test_demo_creature_declared_facts(gait):
 
 
 def test_fox_walk_has_a_plausible_footfall(data_root):
-    # features.gait.foot_contacts gives duty 0.18-0.32 here; the fox walks a lateral-sequence walk
+    # a low-and-slow contact rule (the former features.gait.foot_contacts) gave duty 0.18-0.32 here; the fox walks a lateral-sequence walk
     fox = load_character("characters/Fox.glb", data_root)
     walk = fox.animation("Walk")
     p = walk.global_positions(fox.skeleton)[:-1]

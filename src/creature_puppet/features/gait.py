@@ -1,9 +1,33 @@
-"""Gait analysis of a character's motion: which joints are its feet, when each foot is in
-stance (contact), the body speed a cycle implies, and Hildebrand's measures (duty factor and
-the phase offset of each foot's touchdown relative to a reference foot).
+"""Gait analysis of a character's motion: which joints are its feet (:func:`select_feet`),
+when each foot is planted (:func:`stance_flags`), the body speed a cycle implies
+(:func:`body_speed`), and Hildebrand's measures (:func:`footfall_pattern`: duty factor, the
+phase offset of each foot's touchdown after a reference foot's, cycle length) over one cycle or
+over a stream of frames. The design (gait speeds, support joints) and the evaluation (footfall
+errors of a performance) both use these.
 
-Positions are world joint positions (n_frames, n_joints, 3) in the character's own units; the
-character faces +Z.
+Stance rules (:func:`stance_flags`). A foot is not simply "low and slow": the real characters
+break both assumptions. The Fox's wrist and toe joints rise by up to a third of their range
+while the paw is down (a lowest-8 %-and-below-half-peak-speed rule gave Fox Walk duty factors of
+0.18-0.32), and the Quaternius walks move their planted feet backward at a speed that varies
+over the stance (0 -> 5 -> 0 units/s), so no single drift fits. Here, per foot and per clip:
+
+1. Heights are normalised by the foot's own range: ``hn = (h - p2) / max(p98 - p2, 3 % of the
+   body size)`` (p = percentile over the frames analysed).
+2. ``v`` is the foot's forward velocity (+Z, central differences; across the wrap for a cycle) in
+   the character's own frame (root travel and facing removed): a planted foot moves backward
+   with the ground, a swinging one forward.
+3. Two per-foot speed scales: the swing peak ``max(p95(v), 0.5 size/s)`` and the stance speed
+   ``max(median(-v) over low backward frames, 0.05 size/s)``.
+4. A foot is planted when **either** it is on its ground plateau (``hn <= 0.03``) and not
+   swinging forward (``v <= 0.25`` swing peak), **or** it is near the ground (``hn <= 0.35``) and
+   moving backward with at least half the stance speed. The first rule finds the exact plateaus of
+   the procedural and Quaternius feet, the second the Fox's rolling paws.
+5. Runs shorter than ``min_frames`` are flipped (cyclically for a cycle): a one-frame blip is noise.
+
+On the demo creature (declared duty factors 0.70 / 0.35, declared phase offsets) this gives duty
+0.72 / 0.39 and phase errors <= 0.011 (``tests/evaluation/test_footfall.py``). Positions are
+world joint positions (n_frames, n_joints, 3) in the character's own units, Y up, the character
+facing +Z.
 """
 
 from __future__ import annotations
@@ -129,7 +153,7 @@ def stance_flags(
     forward: float = 0.25,
     min_frames: int = 2,
 ) -> np.ndarray:
-    """Planted (True) or swinging, per frame and foot (the rules: see :mod:`creature_puppet.evaluation.footfall`).
+    """Planted (True) or swinging, per frame and foot (the rules: see the module docstring).
 
     Parameters
     ----------
@@ -167,32 +191,6 @@ def stance_flags(
     return np.stack([_debounce(planted[:, f], min_frames, cyclic) for f in range(n_feet)], axis=1)
 
 
-def foot_contacts(positions: np.ndarray, feet: np.ndarray, fps: float, *, height_tol: float = 0.08,
-                  speed_tol: float = 0.5, root: np.ndarray | None = None) -> np.ndarray:
-    """Stance (True) or swing per frame and foot, shape (n_frames, n_feet).
-
-    A foot is in stance when it is within ``height_tol`` of its own height range above its
-    lowest point and its horizontal speed relative to the body moving at the cycle's speed is
-    below ``speed_tol`` of its peak speed. ``root`` (n_frames, 3) is a body point whose
-    horizontal motion is removed first (optional).
-    """
-    p = np.asarray(positions, dtype=float)[:, feet]
-    h = p[..., 1]
-    lo = h.min(axis=0)
-    span = np.maximum(np.ptp(h, axis=0), 1e-9)
-    low = h <= lo + height_tol * span
-    horiz = p[..., [0, 2]]
-    if root is not None:
-        horiz = horiz - np.asarray(root, dtype=float)[:, None, [0, 2]]
-    v = np.gradient(horiz, axis=0) * fps
-    # in the body frame a planted foot moves backward at the body speed: remove that drift
-    drift = np.nanmedian(np.where(low[..., None], v, np.nan).reshape(-1, 2), axis=0) if low.any() else np.zeros(2)
-    drift = np.nan_to_num(drift)
-    rel = np.linalg.norm(v - drift, axis=-1)
-    peak = np.maximum(np.percentile(rel, 95, axis=0), 1e-9)
-    return low & (rel <= speed_tol * peak)
-
-
 def body_speed(positions: np.ndarray, feet: np.ndarray, fps: float, *, root: int = 0,
                size: float | None = None) -> float:
     """Forward (+Z) body speed that a cycle implies, units/s: the root's own forward speed plus
@@ -222,44 +220,71 @@ def body_speed(positions: np.ndarray, feet: np.ndarray, fps: float, *, root: int
 
 
 @dataclass(frozen=True)
-class GaitPattern:
-    """Hildebrand's measures of a cyclic motion.
+class Footfall:
+    """Hildebrand's measures of a gait.
 
     Attributes
     ----------
-    duty_factor : ndarray of shape (n_feet,) — fraction of the cycle each foot is in stance.
-    phase_offset : ndarray of shape (n_feet,) — touchdown of each foot after the reference
-        foot's, as a fraction of the cycle in [0, 1); the reference foot's is 0.
-    period_frames : float
+    duty_factor : ndarray of shape (n_feet,) — fraction of the frames each foot is planted.
+    phase_offset : ndarray of shape (n_feet,) — each foot's touchdown after the reference foot's,
+        fraction of a cycle in [0, 1) (circular mean over the touchdowns; NaN without touchdowns).
+    period_frames : float — cycle length: the cycle's frames, or for a stream the median interval
+        between successive touchdowns of a foot (NaN with fewer than two).
+    n_touchdowns : ndarray of shape (n_feet,), int — touchdowns seen.
     """
 
     duty_factor: np.ndarray
     phase_offset: np.ndarray
     period_frames: float
+    n_touchdowns: np.ndarray
 
 
-def gait_pattern(contacts: np.ndarray, period_frames: float | None = None, reference: int = 0) -> GaitPattern:
-    """Duty factors and phase offsets from stance flags (n_frames, n_feet) of a cyclic motion.
+def _circular_mean(fractions: np.ndarray) -> float:
+    if fractions.size == 0:
+        return float("nan")
+    z = np.exp(2j * np.pi * np.asarray(fractions, dtype=float)).mean()
+    return float((np.angle(z) / (2 * np.pi)) % 1.0)
 
-    ``period_frames`` defaults to the whole clip (one cycle). Touchdowns are the swing -> stance
-    changes (cyclically); each foot's phase is the circular mean of its touchdowns modulo the
-    period, relative to the reference foot's.
+
+def footfall_pattern(stance: np.ndarray, *, reference: int = 0, cyclic: bool = False) -> Footfall:
+    """Duty factors, phase offsets and cycle length from stance flags (n_frames, n_feet).
+
+    A touchdown is a swing -> stance change. For a cycle (``cyclic``) the changes wrap around and
+    a foot's phase is the circular mean of its touchdowns' distances after the reference foot's.
+    For a stream, each touchdown of a foot between two touchdowns ``r_k <= t < r_k+1`` of the
+    reference foot has phase ``(t - r_k) / (r_k+1 - r_k)``: the cycle may change length on the way.
     """
-    c = np.asarray(contacts, dtype=bool)
+    c = np.asarray(stance, dtype=bool)
+    if c.ndim != 2:
+        raise ValueError(f"stance: expected shape (n_frames, n_feet), got {c.shape}")
     n, n_feet = c.shape
-    period = float(n if period_frames is None else period_frames)
-    duty = c.mean(axis=0)
-    phases = np.zeros(n_feet)
-    for f in range(n_feet):
-        col = c[:, f]
-        down = np.flatnonzero(col & ~np.roll(col, 1))
-        if down.size == 0:
-            phases[f] = np.nan
-            continue
-        ang = 2 * np.pi * (down % period) / period
-        phases[f] = (np.arctan2(np.sin(ang).mean(), np.cos(ang).mean()) / (2 * np.pi)) % 1.0
-    offset = (phases - phases[reference]) % 1.0
-    return GaitPattern(duty_factor=duty, phase_offset=offset, period_frames=period)
+    if not 0 <= reference < max(n_feet, 1):
+        raise ValueError(f"reference: foot {reference} not in [0, {n_feet})")
+    if cyclic:
+        downs = [np.flatnonzero(c[:, f] & ~np.roll(c[:, f], 1)) for f in range(n_feet)]
+    else:
+        downs = [np.flatnonzero(c[1:, f] & ~c[:-1, f]) + 1 for f in range(n_feet)]
+    counts = np.array([d.size for d in downs], dtype=np.int64)
+    phases = np.full(n_feet, np.nan)
+    r = downs[reference] if n_feet else np.zeros(0, np.int64)
+    if cyclic:
+        period = float(n)
+        for f in range(n_feet):
+            if downs[f].size and r.size:
+                phases[f] = _circular_mean(((downs[f][:, None] - r[None, :]) % n / n).ravel())
+    else:
+        gaps = np.concatenate([np.diff(d) for d in downs] + [np.zeros(0)])
+        period = float(np.median(gaps)) if gaps.size else float("nan")
+        for f in range(n_feet):
+            k = np.searchsorted(r, downs[f], side="right") - 1
+            ok = (k >= 0) & (k + 1 < r.size)
+            if ok.any():
+                k = k[ok]
+                phases[f] = _circular_mean((downs[f][ok] - r[k]) / (r[k + 1] - r[k]))
+    if n_feet and not np.isnan(phases[reference]):
+        phases[reference] = 0.0
+    return Footfall(duty_factor=c.mean(axis=0) if n else np.zeros(n_feet), phase_offset=phases,
+                    period_frames=period, n_touchdowns=counts)
 
 
 def support_joints(skeleton: Skeleton, feet: np.ndarray) -> np.ndarray:
@@ -278,3 +303,19 @@ def phase_error(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Circular distance between phase offsets (fractions of a cycle), in [0, 0.5]."""
     d = np.abs((np.asarray(a) - np.asarray(b)) % 1.0)
     return np.minimum(d, 1.0 - d)
+
+
+def pattern_errors(measured: Footfall, designed: Footfall, *, reference: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """Per-foot absolute duty-factor error and circular phase-offset error (fractions of a cycle,
+    in [0, 0.5]; a foot without touchdowns in ``measured`` counts 0.5, the reference foot 0).
+
+    Returns
+    -------
+    duty_error, phase_error : ndarrays of shape (n_feet,)
+    """
+    duty = np.abs(measured.duty_factor - designed.duty_factor)
+    ph = phase_error(measured.phase_offset, designed.phase_offset)
+    ph = np.where(np.isnan(ph), 0.5, ph)
+    if ph.size:
+        ph[reference] = 0.0
+    return duty, ph
