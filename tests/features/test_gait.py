@@ -4,7 +4,14 @@ import numpy as np
 import pytest
 
 from creature_puppet.demo import demo_character, demo_gaits
-from creature_puppet.features.gait import body_size, body_speed, contact_joints, footfall_pattern, phase_error, stance_flags
+from creature_puppet.features.gait import (
+    body_size,
+    body_speed,
+    contact_joints,
+    footfall_pattern,
+    phase_error,
+    stance_flags,
+)
 
 
 @pytest.mark.parametrize("gait", ["walk", "gallop"])

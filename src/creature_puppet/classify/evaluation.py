@@ -44,8 +44,8 @@ from typing import Any
 import numpy as np
 
 from ..config import PuppetSpec, load_spec
-from ..core.conventions import NON_CYCLIC, PERFORMER_INDEX, UP_AXIS
 from ..core.calibration import PerformerCalibration
+from ..core.conventions import NON_CYCLIC, PERFORMER_INDEX, UP_AXIS
 from ..core.motion import PerformerMotion
 from ..io.assets import DesignData, default_data_root, load_design_data, resolve
 from .classifier import MotionClassifier, ovr_from_ovo

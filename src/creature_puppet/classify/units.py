@@ -48,8 +48,8 @@ from functools import cached_property
 import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
 
-from ..core.conventions import DEFAULT_FPS, N_PERFORMER_JOINTS, PERFORMER_INDEX, PERFORMER_JOINTS
 from ..core.calibration import reference_scale
+from ..core.conventions import DEFAULT_FPS, N_PERFORMER_JOINTS, PERFORMER_INDEX, PERFORMER_JOINTS
 from ..core.geometry import mean_heading, to_facing
 from ..core.motion import resample_linear
 from ..features.pose import TIME_SCALE_S

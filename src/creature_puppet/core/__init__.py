@@ -1,12 +1,16 @@
-"""Core data model: conventions, quaternions, skeletons and FK, motions, characters (numpy only)."""
+"""Core data model: conventions, quaternions, floor-plane geometry (heading, rotation about +Y),
+the performer calibration, skeletons and FK, motions and their resampling, characters (numpy only;
+imports nothing else of the package)."""
 
-from . import quat
+from . import geometry, quat
+from .calibration import PerformerCalibration
 from .character import Character, SkinnedMesh
 from .conventions import (
     DEFAULT_FPS,
     END_EFFECTORS,
     LIMB_SEGMENTS,
     N_PERFORMER_JOINTS,
+    NON_CYCLIC,
     PERFORMER_INDEX,
     PERFORMER_JOINTS,
     PERFORMER_PARENTS,
@@ -28,6 +32,7 @@ __all__ = [
     "END_EFFECTORS",
     "LIMB_SEGMENTS",
     "N_PERFORMER_JOINTS",
+    "NON_CYCLIC",
     "PERFORMER_INDEX",
     "PERFORMER_JOINTS",
     "PERFORMER_PARENTS",
@@ -36,12 +41,14 @@ __all__ = [
     "CharacterMotion",
     "DofTable",
     "InputError",
+    "PerformerCalibration",
     "PerformerMotion",
     "SkeletalAnimation",
     "Skeleton",
     "SkinnedMesh",
     "dofs_from_local",
     "forward_kinematics",
+    "geometry",
     "global_matrices",
     "local_from_dofs",
     "quat",

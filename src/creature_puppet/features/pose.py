@@ -45,6 +45,7 @@ from itertools import combinations
 
 import numpy as np
 
+from ..core.calibration import reference_scale
 from ..core.conventions import (
     END_EFFECTORS,
     N_PERFORMER_JOINTS,
@@ -52,7 +53,6 @@ from ..core.conventions import (
     PERFORMER_JOINTS,
     PERFORMER_PARENTS,
 )
-from ..core.calibration import reference_scale
 from ..core.geometry import heading_from_positions, to_facing
 
 #: The base block of one marker: (family, width) in column order. Everything else about the
