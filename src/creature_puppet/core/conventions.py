@@ -24,13 +24,13 @@ FORWARD = np.array([0.0, 0.0, 1.0])
 #: The order of quaternion components in every array of this package.
 QUATERNION_ORDER: str = "wxyz"
 
+#: The class of everything that is not one of a model's cyclic motions.
+NON_CYCLIC: str = "non_cyclic"
+
 #: The internal frame rate, Hz (the Kinect rate); other inputs are resampled to it.
 DEFAULT_FPS: float = 30.0
 #: Performers are scaled to this standing height (metres) before features are computed.
 REFERENCE_HEIGHT_M: float = 1.7
-#: The class label of every motion that is not one of a spec's cyclic motions (the classifier's
-#: background class; the runtime holds the motion graph still on it).
-NON_CYCLIC: str = "non_cyclic"
 
 #: The 15 performer joints, in SPEC (OpenNI) order.
 PERFORMER_JOINTS: tuple[str, ...] = (
