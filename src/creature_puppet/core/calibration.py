@@ -20,10 +20,13 @@ Measured on /work/shared/data (whole clips, and one-second windows every half se
   "standing height") spreads by 0.027 m (CMU 2), 0.078 m (Bandai dataset 2) and 0.193 m
   (Bandai dataset 1: its hunched and elderly styles never stand up);
 * across poses inside a clip (one-second windows): the leg estimate varies by 0.000 m on the
-  mocap rigs (0.11-0.16 m on the two Kinect recordings, whose tracked bones stretch), the
-  percentile by up to 0.64 m (a bow, a scoop from the floor).
+  mocap rigs, the percentile by up to 0.64 m (a bow, a scoop from the floor). On the two Kinect
+  recordings (a sensor whose tracked bones stretch) the leg estimate of one-second windows spans
+  0.11-0.16 m against the percentile's 0.04-0.09 m; over a whole recording the median is steady,
+  and a longer calibration recording is the remedy there.
 
-The percentile measure is therefore gone; the leg estimate is the only one.
+The percentile measure is therefore gone; the leg estimate is the only one
+(``tests/core/test_calibration_geometry.py`` checks its stability on real clips).
 """
 
 from __future__ import annotations
