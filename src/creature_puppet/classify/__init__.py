@@ -14,7 +14,8 @@ What it may import
     any plotting package.
 """
 
-from .classifier import NON_CYCLIC, PROBABILITY_METHODS, MotionClassifier, ovr_from_ovo
+from ..core.conventions import NON_CYCLIC
+from .classifier import PROBABILITY_METHODS, MotionClassifier, ovr_from_ovo
 from .evaluation import (
     DEFAULT_TRUTH,
     GESTURE_LABELS,

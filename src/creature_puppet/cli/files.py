@@ -66,7 +66,7 @@ def cmd_convert(args: argparse.Namespace) -> int:
     motion = read_performer(src, fps=args.fps, joint_map=args.joint_map, scale=args.scale, up=args.up)
     write_performer(dst, motion)
     print(f"wrote {dst}: 15-joint performer, {motion.n_frames} frames at {motion.fps:g} fps, "
-          f"standing height {motion.standing_height():.2f} m")
+          f"height {motion.calibration().height_m:.2f} m")
     return 0
 
 
@@ -81,8 +81,8 @@ def cmd_features(args: argparse.Namespace) -> int:
     src = Path(args.file)
     motion = read_performer(src, fps=args.fps, joint_map=args.joint_map, scale=args.scale, up=args.up)
     spec = PoseFeatureSpec()
-    X = pose_features(motion.positions, motion.fps, spec, height_m=motion.upright_height())
-    print(f"{src}: {motion.n_frames} frames at {motion.fps:g} fps, standing height {motion.standing_height():.2f} m")
+    X = pose_features(motion.positions, motion.fps, spec, height_m=motion.calibration().height_m)
+    print(f"{src}: {motion.n_frames} frames at {motion.fps:g} fps, height {motion.calibration().height_m:.2f} m")
     print(format_feature_families(spec, X.shape[1]))
     out = Path(args.output) if args.output else src.with_suffix(".features.npz")
     with atomic_write(out, "wb") as f:
@@ -97,7 +97,7 @@ def register(sub) -> None:
         "info",
         help="describe a BVH, glTF/GLB or performer file",
         description="Describe a file: joints, frames, fps, duration; for glTF the animations with durations "
-        "and whether each loops; for BVH the detected units, up axis, joint map and standing height.",
+        "and whether each loops; for BVH the detected units, up axis, joint map and performer height.",
     )
     p.add_argument("file", help="a .bvh, .glb, .gltf, or performer .json/.csv file")
     p.add_argument("--json", action="store_true", help="print JSON instead of text")

@@ -1,23 +1,29 @@
-"""Core data model (pipeline stage 0): conventions, quaternions, skeletons and forward kinematics,
-motions, the DOF table, characters.
+"""Core data model (pipeline stage 0): conventions, quaternions, floor-plane geometry, the
+performer calibration, skeletons and forward kinematics, motions and their resampling, the DOF
+table, characters.
 
 What lives here
-    :mod:`.conventions` (units, axes, the 15 performer joints), :mod:`.quat` (wxyz, batched),
-    :mod:`.skeleton`, :mod:`.motion` (performer and character motions, DOF tables),
-    :mod:`.character`, :mod:`.steps` (the designed-step rule), :mod:`.errors` (:class:`InputError`). Struct of arrays, batch axes first.
+    :mod:`.conventions` (units, axes, the 15 performer joints, ``NON_CYCLIC``), :mod:`.quat`
+    (wxyz, batched), :mod:`.geometry` (heading, rotation about +Y, the facing frame),
+    :mod:`.calibration` (:class:`PerformerCalibration`: the performer's height, scale and floor
+    origin, computed one way), :mod:`.skeleton`, :mod:`.motion` (performer and character
+    motions, DOF tables, resampling), :mod:`.character`, :mod:`.steps` (the designed-step rule),
+    :mod:`.errors` (:class:`InputError`). Struct of arrays, batch axes first.
 
 What it may import
     numpy and the standard library only; no other package of ``creature_puppet`` (every other
     stage imports core).
 """
 
-from . import quat
+from . import geometry, quat
+from .calibration import PerformerCalibration
 from .character import Character, SkinnedMesh
 from .conventions import (
     DEFAULT_FPS,
     END_EFFECTORS,
     LIMB_SEGMENTS,
     N_PERFORMER_JOINTS,
+    NON_CYCLIC,
     PERFORMER_INDEX,
     PERFORMER_JOINTS,
     PERFORMER_PARENTS,
@@ -39,6 +45,7 @@ __all__ = [
     "END_EFFECTORS",
     "LIMB_SEGMENTS",
     "N_PERFORMER_JOINTS",
+    "NON_CYCLIC",
     "PERFORMER_INDEX",
     "PERFORMER_JOINTS",
     "PERFORMER_PARENTS",
@@ -47,12 +54,14 @@ __all__ = [
     "CharacterMotion",
     "DofTable",
     "InputError",
+    "PerformerCalibration",
     "PerformerMotion",
     "SkeletalAnimation",
     "Skeleton",
     "SkinnedMesh",
     "dofs_from_local",
     "forward_kinematics",
+    "geometry",
     "global_matrices",
     "local_from_dofs",
     "quat",

@@ -97,5 +97,5 @@ def make_puppeteer(model, method: str, **kwargs) -> Puppeteer:
 def run_method(model, motion: PerformerMotion, method: str, **kwargs) -> Performance:
     """Run ``motion`` through ``method``; ``performer_height_m`` defaults to the clip's upright
     height (as :func:`run_performance`); other ``kwargs`` go to the Puppeteer."""
-    h = kwargs.pop("performer_height_m", None) or motion.upright_height()
+    h = kwargs.pop("performer_height_m", None) or motion.calibration().height_m
     return drive(make_puppeteer(model, method, performer_height_m=h, **kwargs), motion)

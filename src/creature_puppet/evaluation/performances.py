@@ -33,6 +33,7 @@ import numpy as np
 from ..assets import DEMO_SCHEME, default_data_root, load_performer
 from ..core.conventions import PERFORMER_INDEX, PERFORMER_ROOT
 from ..core.errors import InputError
+from ..core.geometry import rotate_y
 from ..core.motion import PerformerMotion, heading_from_positions
 from ..runtime.puppeteer import NON_CYCLIC
 
@@ -233,12 +234,7 @@ def _mean_heading(positions: np.ndarray) -> float:
 
 
 def _yaw_about(positions: np.ndarray, angle: float, pivot: np.ndarray) -> np.ndarray:
-    c, s = np.cos(angle), np.sin(angle)
-    p = positions - pivot
-    out = p.copy()
-    out[..., 0] = c * p[..., 0] + s * p[..., 2]
-    out[..., 2] = -s * p[..., 0] + c * p[..., 2]
-    return out + pivot
+    return rotate_y(positions - pivot, angle) + pivot
 
 
 def join_clips(parts: Sequence[PerformerMotion], *, fade_s: float = 0.3) -> tuple[PerformerMotion, list[tuple[int, int]]]:
@@ -254,13 +250,13 @@ def join_clips(parts: Sequence[PerformerMotion], *, fade_s: float = 0.3) -> tupl
     fps = parts[0].fps
     if any(abs(p.fps - fps) > 1e-9 for p in parts):
         raise ValueError("join_clips: every clip must have the same frame rate")
-    ref_h = parts[0].upright_height()
+    ref_h = parts[0].calibration().height_m
     root = PERFORMER_INDEX[PERFORMER_ROOT]
     out = None
     labels: list[str] = []
     bounds: list[tuple[int, int]] = []
     for part in parts:
-        m = part.scaled(ref_h / max(part.upright_height(), 1e-9)).grounded()
+        m = part.scaled(ref_h / max(part.calibration().height_m, 1e-9)).grounded()
         pos = m.positions.copy()
         lab = list(m.labels) if m.labels is not None else [m.name] * m.n_frames
         if out is None:

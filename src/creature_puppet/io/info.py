@@ -22,7 +22,7 @@ def bvh_info(path: str | Path, *, joint_map: str | None = None, scale: float | N
     -------
     dict — ``file``, ``kind`` ("bvh"), ``joints``, ``root``, ``frames``, ``fps``, ``duration_s``,
     ``units``, ``metres_per_unit``, ``up_axis``, ``joint_map``, ``performer_joints``,
-    ``standing_height_m``, ``upright_height_m``.
+    ``height_m`` (the performer calibration's height).
     """
     from .bvh import bvh_to_performer, read_bvh
 
@@ -42,14 +42,13 @@ def bvh_info(path: str | Path, *, joint_map: str | None = None, scale: float | N
         "up_axis": report["up"],
         "joint_map": report["joint_map"],
         "performer_joints": report["joints"],
-        "standing_height_m": round(motion.standing_height(), 3),
-        "upright_height_m": round(motion.upright_height(), 3),
+        "height_m": round(motion.calibration().height_m, 3),
     }
 
 
 def performer_info(path: str | Path) -> dict[str, Any]:
     """Facts about a 15-joint performer file (.json or .csv): ``file``, ``kind`` ("performer"),
-    ``joints``, ``frames``, ``fps``, ``duration_s``, ``standing_height_m``."""
+    ``joints``, ``frames``, ``fps``, ``duration_s``, ``height_m``."""
     from .performer import read_performer
 
     path = Path(path)
@@ -61,7 +60,7 @@ def performer_info(path: str | Path) -> dict[str, Any]:
         "frames": m.n_frames,
         "fps": m.fps,
         "duration_s": round(m.duration_s, 3),
-        "standing_height_m": round(m.standing_height(), 3),
+        "height_m": round(m.calibration().height_m, 3),
     }
 
 

@@ -165,7 +165,7 @@ class FileSource:
     @property
     def performer_height_m(self) -> float:
         """The clip's upright height (a recorded clip is its own calibration, as ``run`` does)."""
-        return float(self.motion.upright_height())
+        return float(self.motion.calibration().height_m)
 
     @property
     def period_s(self) -> float:

@@ -349,4 +349,4 @@ def run_performance(model, motion, *, performer_height_m: float | None = None, *
     ``performer_height_m`` defaults to the clip's own upright height (a recorded clip is its own
     calibration recording).
     """
-    return drive(Puppeteer(model, performer_height_m=performer_height_m or motion.upright_height(), **kwargs), motion)
+    return drive(Puppeteer(model, performer_height_m=performer_height_m or motion.calibration().height_m, **kwargs), motion)

@@ -27,8 +27,9 @@ from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
+from ..core.calibration import PerformerCalibration
 from ..core.conventions import N_PERFORMER_JOINTS, PERFORMER_INDEX, PERFORMER_ROOT
-from ..core.motion import heading_from_positions, upright_height
+from ..core.geometry import heading_direction, heading_from_positions
 from ..features.online import FeatureEvaluator
 from ..features.pose import reference_scale
 from ..graph import next_vertex, start_vertex
@@ -89,7 +90,7 @@ class PerformerInput:
     def _performer_height_m(self, frame: np.ndarray) -> float:
         """The performer's height: the one given, else estimated from ``frame`` (leg length,
         independent of the pose). The one place the runtime calibrates the performer."""
-        return self.height_m or upright_height(frame[None])
+        return self.height_m or PerformerCalibration.from_frames(frame[None]).height_m
 
     def ticks(self, frame: np.ndarray, t: float) -> Iterator[tuple[np.ndarray, float]]:
         """The internal ticks due once a frame (15, 3) taken at ``t`` seconds has arrived: yields
@@ -407,5 +408,4 @@ class RootMotion:
             return
         target = self.speeds[motion_index] if motion_index >= 0 else 0.0
         self.speed += self._speed_k * (target - self.speed)
-        self.position[0] += np.sin(self.yaw) * self.speed * self.dt
-        self.position[2] += np.cos(self.yaw) * self.speed * self.dt
+        self.position += heading_direction(self.yaw) * (self.speed * self.dt)
