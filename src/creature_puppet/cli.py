@@ -262,7 +262,7 @@ def cmd_graph(args: argparse.Namespace) -> int:
 def cmd_classify(args: argparse.Namespace) -> int:
     import numpy as np
 
-    from .classify.evaluation import classify_clip
+    from .classify import classify_clip
     from .io.performer import read_performer
     from .model import load_model
 
@@ -311,8 +311,9 @@ def _plain_json(value):
 
 
 def cmd_classify_eval(args: argparse.Namespace) -> int:
-    from .classify import evaluate_classifier, heldout_clips, leave_clips_out, leave_one_subject_out
     from .config import load_spec
+    from .evaluation.classification import evaluate_classifier, leave_clips_out, leave_one_subject_out
+    from .evaluation.data import heldout_clips
     from .io.assets import default_data_root, load_design_data
 
     data_root = Path(args.data_root) if args.data_root else default_data_root()
@@ -640,13 +641,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--protocol", choices=("spec", "clips", "loso", "all"), default="all",
                    help="evaluation protocol (default all)")
     p.add_argument("--folds", type=int, metavar="K",
-                   help="clips: number of folds (default 10, creature_puppet.classify.evaluation.CLIP_FOLDS); "
+                   help="clips: number of folds (default 10, creature_puppet.evaluation.folds.CLIP_FOLDS); "
                    "0: one fold per clip (leave one clip out, one fit per clip)")
     p.add_argument("--groups", metavar="G1,G2", help="clips or loso: test only these folds (e.g. clips-1,clips-2 "
                    "or cmu-subject-5,cmu-subject-7; default every fold)")
     p.add_argument("--window-stride", type=int, metavar="N",
                    help="clips and loso: training windows of the clips other than the spec's, one every N frames "
-                   "(default 10, creature_puppet.classify.evaluation.LOSO_WINDOW_STRIDE); larger is faster")
+                   "(default 10, creature_puppet.evaluation.classification.LOSO_WINDOW_STRIDE); larger is faster")
     p.add_argument("--json", action="store_true", help="print JSON (with every clip's unit labels)")
     add_data_root(p)
     p.set_defaults(func=cmd_classify_eval)

@@ -7,8 +7,9 @@ from pathlib import Path
 
 import pytest
 
-from creature_puppet.classify import design_classifier, heldout_clips
+from creature_puppet.classify import design_classifier
 from creature_puppet.config import load_spec
+from creature_puppet.evaluation.data import heldout_clips
 from creature_puppet.io.assets import load_design_data
 from creature_puppet.io.performer import read_performer
 

@@ -1,4 +1,4 @@
-"""The evaluation's performances: truth per frame, joined clips, the class of a label per spec."""
+"""The evaluation's performances: truth per frame, joined clips."""
 
 from pathlib import Path
 
@@ -9,8 +9,8 @@ from creature_puppet.config import load_spec
 from creature_puppet.core.motion import PerformerMotion, heading_from_positions
 from creature_puppet.demo import demo_performer_clip
 from creature_puppet.evaluation import join_clips, load_clip, parse_clip
-from creature_puppet.evaluation.performances import DEFAULT_CLIPS, class_map, load_manifest, truth_class
-from creature_puppet.runtime import NON_CYCLIC
+from creature_puppet.evaluation.data import spec_clip_files
+from creature_puppet.evaluation.performances import DEFAULT_CLIPS
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
@@ -47,22 +47,10 @@ def test_mixed_clip_truth_follows_the_torso_speed(data_root):
     assert np.all(np.diff(walking) == 1)  # one walk, no flicker
 
 
-def test_labels_mean_each_specs_classes(data_root):
-    manifest = load_manifest(data_root)
-    fox = class_map(load_spec(EXAMPLES / "fox.toml"), manifest)
-    wolf = class_map(load_spec(EXAMPLES / "wolf.toml"), manifest)
-    assert fox["walk"] == "walk" and fox["run"] == "run" and fox["dash"] == "run"
-    assert wolf["run"] == "gallop" and truth_class("dash", wolf) == "gallop"
-    assert truth_class("wave", wolf) == NON_CYCLIC and truth_class("bend_over+scoop_up", wolf) == NON_CYCLIC
-    assert truth_class("walk_back", wolf) is None and truth_class("dribble", wolf) == NON_CYCLIC
-
-
 def test_default_clips_are_in_no_spec():
     named = set()
     for f in EXAMPLES.glob("*.toml"):
-        s = load_spec(f)
-        named |= {r.file for c in s.cyclic for r in c.performer} | {r.file for r in s.non_cyclic}
-        named |= {r.file for r in s.performer_range}
+        named |= spec_clip_files(load_spec(f))
     files = set()
     for e in DEFAULT_CLIPS:
         c = parse_clip(e)

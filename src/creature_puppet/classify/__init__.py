@@ -1,21 +1,9 @@
 """Motion classifier (SPEC section 2): unit features, the RBF-SVM classifier evaluated in numpy,
-its training set and design from a spec, and its evaluation on held-out clips."""
+its training set and design from a spec, and the labels of a clip unit by unit (its evaluation on
+held-out clips: :mod:`creature_puppet.evaluation.classification`)."""
 
 from .classifier import NON_CYCLIC, PROBABILITY_METHODS, MotionClassifier, ovr_from_ovo
-from .evaluation import (
-    DEFAULT_TRUTH,
-    GESTURE_LABELS,
-    Evaluation,
-    airborne_fraction,
-    classify_clip,
-    clip_folds,
-    evaluate_classifier,
-    heldout_clips,
-    leave_clips_out,
-    leave_one_clip_out,
-    leave_one_subject_out,
-    subject_group,
-)
+from .clips import airborne_fraction, classify_clip
 from .training import (
     NOISE_KINDS,
     TrainingSet,
@@ -32,34 +20,24 @@ from .training import (
 from .units import UPPER_BODY, UnitFeatureSpec, unit_features, unit_starts, window_features
 
 __all__ = [
-    "DEFAULT_TRUTH",
-    "GESTURE_LABELS",
     "NOISE_KINDS",
     "NON_CYCLIC",
     "PROBABILITY_METHODS",
     "UPPER_BODY",
-    "Evaluation",
     "MotionClassifier",
     "TrainingSet",
     "UnitFeatureSpec",
     "airborne_fraction",
     "build_training_set",
     "classify_clip",
-    "clip_folds",
     "design_classifier",
     "design_training_set",
-    "evaluate_classifier",
     "gait_activity",
-    "heldout_clips",
-    "leave_clips_out",
-    "leave_one_clip_out",
-    "leave_one_subject_out",
     "mirror_positions",
     "noisy_windows",
     "ovr_from_ovo",
     "scaled_amplitude",
     "spec_features",
-    "subject_group",
     "transplant_arms",
     "unit_features",
     "unit_starts",

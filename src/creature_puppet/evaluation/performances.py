@@ -1,6 +1,6 @@
 """The evaluation's performances: real clips in none of the example specs, clips that mix
 motions, and performances made by joining real clips; with the truth (a performer label per
-frame) and its mapping to a spec's classes.
+frame; what a label means for a spec's classes: :meth:`.data.Truth.for_spec`).
 
 A clip entry is a path (relative to the data root, or ``demo:LABEL``), or a table
 ``{name, file, frames = [start, stop], truth, max_seconds}`` (``frames`` in the file's own
@@ -22,7 +22,6 @@ the overlap.
 
 from __future__ import annotations
 
-import json
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -33,27 +32,10 @@ import numpy as np
 from ..core.conventions import PERFORMER_INDEX, PERFORMER_ROOT
 from ..core.errors import InputError
 from ..core.motion import PerformerMotion, heading_from_positions
-from ..io.assets import DEMO_SCHEME, default_data_root, load_performer
-from ..runtime.puppeteer import NON_CYCLIC
+from ..io.assets import DEMO_SCHEME, load_performer
+from .data import LOCOMOTION_LABELS, clip_labels, load_manifest
 
-__all__ = [
-    "AMBIGUOUS_LABELS",
-    "DEFAULT_CLIPS",
-    "LOCOMOTION_LABELS",
-    "ClipSpec",
-    "LoadedClip",
-    "class_map",
-    "join_clips",
-    "load_clip",
-    "load_manifest",
-    "parse_clip",
-]
-
-#: Performer labels of locomotion (cyclic motions when a spec pairs them with a creature cycle).
-LOCOMOTION_LABELS: tuple[str, ...] = ("walk", "run", "dash")
-#: Labels whose class is left open for walk/run specs (neither the cycle nor the background).
-AMBIGUOUS_LABELS: tuple[str, ...] = ("walk_back", "walk_sideways", "walk_turn", "dance_short", "forward_jump",
-                                     "turn_around", "jump", "balance", "unlabelled")
+__all__ = ["DEFAULT_CLIPS", "ClipSpec", "LoadedClip", "join_clips", "load_clip", "parse_clip"]
 
 
 @dataclass(frozen=True)
@@ -140,22 +122,6 @@ def parse_clip(entry: str | Mapping[str, Any] | ClipSpec) -> ClipSpec:
     name = entry.get("name") or (Path(str(file)).stem if file else "joined")
     return ClipSpec(name=str(name), file=None if file is None else str(file), frames=frames, truth=entry.get("truth"),
                     max_seconds=entry.get("max_seconds"), pieces=pieces, fade_s=float(entry.get("fade_s", 0.3)))
-
-
-def load_manifest(data_root: str | Path | None) -> dict[str, dict]:
-    """The shared data's MANIFEST entries by file (empty when there is none)."""
-    path = Path(data_root if data_root is not None else default_data_root()) / "MANIFEST.json"
-    if not path.is_file():
-        return {}
-    return {e["file"]: e for e in json.loads(path.read_text(encoding="utf-8"))}
-
-
-def clip_labels(file: str, manifest: Mapping[str, dict]) -> list[str]:
-    """The performer labels of a clip file: its MANIFEST labels, or a demo clip's label."""
-    if file.startswith(DEMO_SCHEME):
-        return [file[len(DEMO_SCHEME):].partition("?")[0]]
-    e = manifest.get(file)
-    return list(e.get("labels") or []) if e else []
 
 
 def _torso_speed(motion: PerformerMotion, window_s: float = 0.5) -> np.ndarray:
@@ -287,30 +253,3 @@ def join_clips(parts: Sequence[PerformerMotion], *, fade_s: float = 0.3) -> tupl
         bounds.append((mid, out.shape[0]))
     assert out is not None and len(labels) == out.shape[0]
     return PerformerMotion(out, fps, name="+".join(p.name for p in parts), labels=tuple(labels)), bounds
-
-
-def class_map(spec, manifest: Mapping[str, dict]) -> dict[str, str | None]:
-    """Performer label -> class of a spec: each label of a cyclic motion's performer clips ->
-    that motion (``dash`` follows ``run``); see :func:`truth_class` for the others."""
-    out: dict[str, str | None] = {}
-    for pair in spec.cyclic:
-        for ref in pair.performer:
-            for lab in clip_labels(ref.file, manifest):
-                out.setdefault(lab, pair.name)
-    if "run" in out and "dash" not in out:
-        out["dash"] = out["run"]
-    return out
-
-
-def truth_class(label: str | None, cyclic_map: Mapping[str, str | None]) -> str | None:
-    """The class a performer label means for a spec: its cyclic motion; None for an ambiguous
-    label (:data:`AMBIGUOUS_LABELS`, or locomotion the spec has no cycle for); otherwise
-    ``non_cyclic`` (gestures, standing; ``+``-joined gesture labels too)."""
-    if label is None:
-        return None
-    if label in cyclic_map:
-        return cyclic_map[label]
-    parts = label.split("+")
-    if any(p in AMBIGUOUS_LABELS or p in LOCOMOTION_LABELS or p in cyclic_map for p in parts):
-        return None
-    return NON_CYCLIC

@@ -4,18 +4,15 @@ shared data."""
 import numpy as np
 import pytest
 
-from creature_puppet.classify import (
-    NON_CYCLIC,
-    MotionClassifier,
-    UnitFeatureSpec,
-    build_training_set,
-    clip_folds,
-    heldout_clips,
+from creature_puppet.classify import NON_CYCLIC, MotionClassifier, UnitFeatureSpec, build_training_set
+from creature_puppet.evaluation.classification import (
+    LOSO_TUNING,
+    LOSO_WINDOW_STRIDE,
     leave_clips_out,
     leave_one_subject_out,
-    subject_group,
 )
-from creature_puppet.classify.evaluation import CLIP_FOLDS, LOSO_TUNING, LOSO_WINDOW_STRIDE
+from creature_puppet.evaluation.data import heldout_clips, subject_group
+from creature_puppet.evaluation.folds import CLIP_FOLDS, clip_folds
 
 
 def test_subject_groups_of_the_shared_data(manifest, fox_design, data_root):

@@ -1,23 +1,25 @@
-"""Classifying clips unit by unit, and measuring the classifier on held-out clips.
+"""Measuring the motion classifier on labelled clips of the shared data (``classify-eval``).
 
-``classify_clip`` labels the non-overlapping units (stride L) of a clip, as the runtime does
-(one unit every L frames). ``evaluate_classifier`` trains on a spec and counts, over the units of
-held-out clips of known meaning, a confusion matrix; ``leave_one_clip_out`` retrains without each
-of the spec's own clips in turn. ``heldout_clips`` picks the honest evaluation clips of the shared
-data from its MANIFEST: every labelled clip the spec does not name, with MANIFEST labels mapped to
-the spec's classes.
+``evaluate_classifier`` trains on a spec and counts, over the units of held-out clips of known
+meaning, a confusion matrix (:class:`Evaluation`); ``leave_one_clip_out`` retrains without each
+of the spec's own clips in turn. The clips and their truth come from :mod:`.data`
+(:func:`~.data.heldout_clips`: every labelled clip the spec does not name, with MANIFEST labels
+mapped to the spec's classes by :data:`~.data.DEFAULT_TRUTH`), the folds from :mod:`.folds`
+(scikit-learn's splitters), the unit labels from :func:`~creature_puppet.classify.classify_clip`.
 
 Three protocols measure the classifier on the shared data:
 
-* **spec** (:func:`evaluate_classifier` on :func:`heldout_clips`): trained on the spec's few clips
-  only, tested on every other labelled clip: what the designer's recordings alone generalise to.
+* **spec** (:func:`evaluate_classifier` on :func:`~.data.heldout_clips`): trained on the spec's
+  few clips only, tested on every other labelled clip: what the designer's recordings alone
+  generalise to.
 * **clip folds** (:func:`leave_clips_out`): every labelled real clip (the held-out ones and the
-  spec's own) is dealt into one of 10 folds, stratified by class; each fold is tested on a
-  classifier trained on the spec's training set and every labelled clip of the other folds, with
-  the design's settings: new takes of known performers and styles (leave-one-clip-out with a
-  tenth of the clips out at once).
+  spec's own) is dealt into one of 10 folds, stratified by class (:func:`~.folds.clip_folds`);
+  each fold is tested on a classifier trained on the spec's training set and every labelled clip
+  of the other folds, with the design's settings: new takes of known performers and styles
+  (leave-one-clip-out with a tenth of the clips out at once).
 * **leave one subject out** (:func:`leave_one_subject_out`): the same, with the clips grouped by
-  subject (:func:`subject_group`): CMU by subject, Bandai-Namco by dataset: new performers.
+  subject (:func:`~.data.subject_group`, :func:`~.folds.subject_folds`): CMU by subject,
+  Bandai-Namco by dataset: new performers.
 
 Measured on the Fox spec (``creature-puppet classify-eval examples/fox.toml``; units of the cyclic
 clips labelled with their motion / units of the non-cyclic clips labelled ``non_cyclic``):
@@ -35,7 +37,6 @@ recover them.
 
 from __future__ import annotations
 
-import json
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -43,98 +44,37 @@ from typing import Any
 
 import numpy as np
 
-from ..config import PuppetSpec, load_spec
-from ..core.conventions import PERFORMER_INDEX, UP_AXIS
-from ..core.motion import PerformerMotion
-from ..features.pose import reference_scale
-from ..io.assets import DesignData, default_data_root, load_design_data, resolve
-from .classifier import NON_CYCLIC, MotionClassifier, ovr_from_ovo
-from .training import (
+from ..classify import (
+    NON_CYCLIC,
+    MotionClassifier,
     TrainingSet,
-    _unique_motions,
+    UnitFeatureSpec,
     build_training_set,
+    classify_clip,
     design_classifier,
-    design_training_set,
     spec_features,
 )
-from .units import UnitFeatureSpec, unit_features
+from ..config import PuppetSpec, load_spec
+from ..core.motion import PerformerMotion
+from ..io.assets import DesignData, default_data_root, load_design_data, resolve
+from .data import Truth, heldout_clips, load_manifest
+from .folds import CLIP_FOLDS, clip_folds, natural_key, subject_folds
 
-#: MANIFEST labels of the shared data that are gestures (performed in place): the background class.
-GESTURE_LABELS: tuple[str, ...] = (
-    "raise_one_arm", "raise_both_arms", "wave", "bow", "punch", "bye", "byebye", "call", "respond", "guide", "kick",
-    "slash",
-)  # fmt: skip
-#: MANIFEST label -> class of the Fox-like specs (cyclic classes ``walk`` and ``run``). Labels not
-#: listed (walk_back, walk_sideways, walk_turn, dance_short, mixed clips, unlabelled Kinect takes)
-#: are ambiguous for these classes and reported apart.
-DEFAULT_TRUTH: dict[str, str] = {"walk": "walk", "run": "run", "dash": "run", **{g: NON_CYCLIC for g in GESTURE_LABELS}}
+__all__ = [
+    "LOSO_TUNING",
+    "LOSO_WINDOW_STRIDE",
+    "Evaluation",
+    "evaluate_classifier",
+    "leave_clips_out",
+    "leave_one_clip_out",
+    "leave_one_subject_out",
+]
+
 #: How :func:`leave_one_subject_out` chooses ``C`` and ``gamma`` (see there).
 LOSO_TUNING = ("design", "segment", "clip")
 #: Training windows of the non-spec clips in :func:`leave_one_subject_out` and :func:`leave_clips_out`:
 #: one every this many frames.
 LOSO_WINDOW_STRIDE = 10
-#: Folds of :func:`leave_clips_out`.
-CLIP_FOLDS = 10
-
-
-def _natural(name: str) -> tuple:
-    """Sort key putting ``clips-2`` before ``clips-10``."""
-    import re
-
-    return tuple(int(t) if t.isdigit() else t for t in re.split(r"(\d+)", name))
-
-
-def airborne_fraction(motion: PerformerMotion, *, clearance_m: float = 0.05) -> float:
-    """Fraction of a clip's frames with both foot joints more than ``clearance_m`` (at the
-    reference height; scaled with the performer) above the clip's floor (the 5th percentile of
-    the lower foot joint): a run has a flight phase, a walk and a "grounded" jog have none."""
-    i = PERFORMER_INDEX
-    p = motion.positions
-    feet = np.minimum(p[:, i["l_foot"], UP_AXIS], p[:, i["r_foot"], UP_AXIS])
-    floor = np.percentile(feet, 5)
-    clearance = clearance_m / reference_scale(motion.standing_height())
-    return float(np.mean(feet - floor > clearance))
-
-
-def classify_clip(
-    classifier: MotionClassifier,
-    motion: PerformerMotion,
-    *,
-    unit_frames: int | None = None,
-    height_m: float | None = None,
-    return_proba: bool = False,
-) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
-    """Labels of a clip's non-overlapping units, as the runtime classifies them.
-
-    Parameters
-    ----------
-    classifier : a fitted MotionClassifier.
-    motion : the clip; resampled to the classifier's rate first.
-    unit_frames : L; must equal the classifier's (default: the classifier's).
-    height_m : the performer's standing height (default: estimated from the clip).
-    return_proba : also return the class probabilities.
-
-    Returns
-    -------
-    labels : ndarray of shape (n_units,), str — unit ``k`` covers frames ``k L : (k + 1) L`` of
-        the resampled clip; a trailing partial unit is dropped.
-    proba : ndarray of shape (n_units, n_classes), only with ``return_proba``.
-    """
-    spec = classifier.features_
-    L = spec.unit_frames if unit_frames is None else int(unit_frames)
-    if L != spec.unit_frames:
-        raise ValueError(f"unit_frames: the classifier was trained on {spec.unit_frames}-frame units, got {L}")
-    m = motion if abs(motion.fps - spec.fps) < 1e-9 else motion.resample(spec.fps)
-    h = m.standing_height() if height_m is None else float(height_m)
-    X = unit_features(m.positions, m.fps, height_m=h, stride=L, spec=spec)
-    if X.shape[0] == 0:
-        empty = np.zeros(0, dtype=classifier.classes_.dtype)
-        return (empty, np.zeros((0, classifier.classes_.size))) if return_proba else empty
-    dec = classifier.decision_function_ovo(X)
-    labels = classifier.classes_[np.argmax(ovr_from_ovo(dec, classifier.classes_.size), axis=1)]
-    if return_proba:
-        return labels, classifier._proba_from_ovo(dec)
-    return labels
 
 
 @dataclass(frozen=True, eq=False)
@@ -279,14 +219,12 @@ def leave_one_clip_out(
     from sklearn.base import clone
 
     design = _design(spec_or_design, data_root)
-    params = design.spec.parameters
-    spec = spec_features(params, features)
-    ts = design_training_set(design, params, use_range_clips=use_range_clips, features=spec, **training_kwargs)
-    motions = [perf for _, _, perf in design.cyclic]
-    labels = [pair.name for pair, _, _ in design.cyclic]
-    background = _unique_motions(list(design.non_cyclic) + (list(design.performer_range) if use_range_clips else []))
-    motions += background
-    labels += [NON_CYCLIC] * len(background)
+    spec = spec_features(design.spec.parameters, features)
+    spec_cyclic, spec_background = _spec_clips(design, use_range_clips)
+    ts = build_training_set([(label, m) for _, label, m in spec_cyclic], [m for _, m in spec_background],
+                            features=spec, **training_kwargs)
+    motions = [m for _, _, m in spec_cyclic] + [m for _, m in spec_background]
+    labels = [label for _, label, _ in spec_cyclic] + [NON_CYCLIC] * len(spec_background)
     base = classifier or MotionClassifier(blocks=spec.block_widths)
     base = base.set_params(features=spec)
     out = []
@@ -301,70 +239,6 @@ def leave_one_clip_out(
     return _evaluation(classes, out)
 
 
-def heldout_clips(
-    data_root: str | Path | None,
-    spec: PuppetSpec | None = None,
-    *,
-    truth: Mapping[str, str] | None = None,
-) -> tuple[list[tuple[str, str]], list[tuple[str, str]]]:
-    """The shared data's evaluation clips for a spec, from its ``MANIFEST.json``.
-
-    Parameters
-    ----------
-    data_root : the shared data folder.
-    spec : clips it names (cyclic, non-cyclic, range of motion) are left out.
-    truth : MANIFEST label -> class (default :data:`DEFAULT_TRUTH`); a clip whose labels all map
-        to one class gets it.
-
-    Returns
-    -------
-    labelled : list of (file, class) — clips of unambiguous meaning for the spec's classes.
-    other : list of (file, "+"-joined MANIFEST labels) — mixed, ambiguous or unlabelled clips.
-    """
-    root = Path(data_root if data_root is not None else default_data_root())
-    manifest = json.loads((root / "MANIFEST.json").read_text(encoding="utf-8"))
-    truth = dict(DEFAULT_TRUTH if truth is None else truth)
-    named: set[str] = set()
-    if spec is not None:
-        for c in spec.cyclic:
-            named |= {r.file for r in c.performer}
-        named |= {r.file for r in spec.non_cyclic} | {r.file for r in spec.performer_range}
-    labelled, other = [], []
-    for e in manifest:
-        if e.get("kind") != "human" or e["file"] in named:
-            continue
-        labs = list(e.get("labels") or [])
-        mapped = {truth.get(lab) for lab in labs}
-        if labs and len(mapped) == 1 and None not in mapped:
-            labelled.append((e["file"], mapped.pop()))
-        else:
-            other.append((e["file"], "+".join(labs) or "unlabelled"))
-    return labelled, other
-
-
-def subject_group(entry: Mapping[str, Any]) -> str:
-    """The subject group of a ``MANIFEST.json`` entry, the unit a leave-one-subject-out
-    evaluation holds out.
-
-    * CMU clips: their subject (``"cmu-subject-2"`` from ``subject = "CMU subject 2"``).
-    * Bandai-Namco clips: their dataset (``"bandai-dataset-1"``, ``"bandai-dataset-2"``). Each
-      dataset was recorded by three professional actors, but the actor of each file is not
-      published, so the dataset is the finest honest grouping; whether the two datasets share
-      actors is not published either, and both were post-processed to one set of body
-      proportions. A Bandai fold therefore holds out a recording session and its styles (15 in
-      dataset-1, 7 in dataset-2, "normal" included), not with certainty a person.
-    * Other entries: their ``subject`` (``"msrc-12-participant-06"``), else the file itself.
-    """
-    file = str(entry.get("file", ""))
-    name = Path(file).name
-    if "/bandai/" in f"/{file}" and name.startswith("dataset-"):
-        return "bandai-" + name.split("_", 1)[0]
-    subject = entry.get("subject")
-    if subject:
-        return "-".join(str(subject).lower().split())
-    return file
-
-
 def _read_clip(file: str, data_root: str | Path | None, fps: float) -> PerformerMotion:
     from ..io.performer import read_performer
 
@@ -374,23 +248,22 @@ def _read_clip(file: str, data_root: str | Path | None, fps: float) -> Performer
 
 def _spec_clips(design: DesignData, use_range_clips: bool) -> tuple[list[tuple[str, str, PerformerMotion]],
                                                                      list[tuple[str, PerformerMotion]]]:
-    """The spec's clips as ``design_training_set`` uses them: (file, label, motion) of the cyclic
-    clips and (file, motion) of the background clips (duplicates dropped alike)."""
+    """The spec's clips as the design trains on them (:func:`~creature_puppet.classify.design_training_set`):
+    (file, label, motion) of the cyclic clips and (file, motion) of the background clips, each
+    clip once."""
     spec = design.spec
     files = [clip.file for c in spec.cyclic for clip in c.performer]
     cyclic = [(f, pair.name, perf) for f, (pair, _, perf) in zip(files, design.cyclic, strict=True)]
-    bg_files = [r.file for r in spec.non_cyclic]
-    bg = list(zip(bg_files, design.non_cyclic, strict=True))
-    if use_range_clips:
-        range_files = [r.file for r in spec.performer_range] if spec.performer_range else bg_files
-        bg += list(zip(range_files, design.performer_range, strict=True))
-    kept = {id(m) for m in _unique_motions([m for _, m in bg])}
-    seen: set[int] = set()
+    refs = list(zip(spec.non_cyclic, design.non_cyclic, strict=True))
+    if use_range_clips:  # without range-of-motion clips, the non-cyclic clips stand in (load_design_data)
+        refs += list(zip(spec.performer_range or spec.non_cyclic, design.performer_range, strict=True))
+    seen: set[tuple[str, tuple[int, ...] | None]] = set()
     background = []
-    for f, m in bg:
-        if id(m) in kept and id(m) not in seen:
-            seen.add(id(m))
-            background.append((f, m))
+    for ref, m in refs:  # a clip named twice (say as non-cyclic and as range clip) counts once
+        key = (ref.file, None if ref.frames is None else tuple(ref.frames))
+        if key not in seen:
+            seen.add(key)
+            background.append((ref.file, m))
     return cyclic, background
 
 
@@ -422,7 +295,7 @@ def leave_one_subject_out(
     tune: str = "design",
     window_stride: int = LOSO_WINDOW_STRIDE,
     copy_others: bool = True,
-    truth: Mapping[str, str] | None = None,
+    truth: Truth | Mapping[str, str] | None = None,
     progress: Callable[[str], None] | None = None,
     **training_kwargs: Any,
 ) -> Evaluation:
@@ -474,7 +347,7 @@ def leave_one_subject_out(
     copy_others : the non-spec clips get the spec's copies too (augmentation, noisy background
         copies); False: their windows only (measured on the Fox spec's dataset-2 fold: cyclic
         0.907 against 0.952).
-    truth : MANIFEST label -> class (default :data:`DEFAULT_TRUTH`).
+    truth : a :class:`~.data.Truth` or a MANIFEST label -> class table (default :data:`~.data.DEFAULT_TRUTH`).
     progress : called with a line per fold.
     training_kwargs : passed to :func:`build_training_set` (``noise_ratio``, ``augment``, ...).
 
@@ -485,29 +358,15 @@ def leave_one_subject_out(
     test sizes, ``C`` and ``gamma_factor``, its accuracies and its fit time (seconds).
     """
     root = Path(data_root if data_root is not None else default_data_root())
-    manifest = {e["file"]: e for e in json.loads((root / "MANIFEST.json").read_text(encoding="utf-8"))}
+    manifest = load_manifest(root, required=True)
 
     def assign(files: Sequence[tuple[str, str]]) -> dict[str, str]:
-        return {f: subject_group(manifest[f]) if f in manifest else "spec" for f, _ in files}
+        return subject_folds(files, manifest)
 
     return _leave_groups_out(
         spec_or_design, assign, "leave-one-subject-out", data_root=root, groups=groups, classifier=classifier,
         features=features, use_range_clips=use_range_clips, spec_in_folds=spec_in_folds, tune=tune,
         window_stride=window_stride, copy_others=copy_others, truth=truth, progress=progress, **training_kwargs)
-
-
-def clip_folds(files: Sequence[tuple[str, str]], n_folds: int = CLIP_FOLDS) -> dict[str, str]:
-    """Deal clips into ``n_folds`` folds, stratified by class: the (file, class) pairs sorted by
-    class, then file, go round-robin to ``"clips-1"`` ... ``"clips-<n_folds>"``, so every fold
-    holds about the same mix of classes, and two takes of one style (``..._001``, ``..._002``)
-    land in different folds. ``n_folds`` 0 or at least the number of clips: one fold per clip,
-    named by its file (leave one clip out)."""
-    if not (isinstance(n_folds, (int, np.integer)) and n_folds >= 0) or n_folds == 1:
-        raise ValueError(f"n_folds: expected 0 (one fold per clip) or an integer >= 2, got {n_folds!r}")
-    ordered = sorted(dict(files).items(), key=lambda ft: (ft[1], ft[0]))
-    if n_folds == 0 or n_folds >= len(ordered):
-        return {f: f for f, _ in ordered}
-    return {f: f"clips-{k % n_folds + 1}" for k, (f, _) in enumerate(ordered)}
 
 
 def leave_clips_out(
@@ -523,7 +382,7 @@ def leave_clips_out(
     tune: str = "design",
     window_stride: int = LOSO_WINDOW_STRIDE,
     copy_others: bool = True,
-    truth: Mapping[str, str] | None = None,
+    truth: Truth | Mapping[str, str] | None = None,
     progress: Callable[[str], None] | None = None,
     **training_kwargs: Any,
 ) -> Evaluation:
@@ -578,7 +437,7 @@ def _leave_groups_out(
     tune: str,
     window_stride: int,
     copy_others: bool,
-    truth: Mapping[str, str] | None,
+    truth: Truth | Mapping[str, str] | None,
     progress: Callable[[str], None] | None,
     **training_kwargs: Any,
 ) -> Evaluation:
@@ -608,7 +467,7 @@ def _leave_groups_out(
     def group_of(file: str) -> str:
         return group_map.get(file, "")
 
-    all_groups = sorted(set(group_map.values()), key=_natural)
+    all_groups = sorted(set(group_map.values()), key=natural_key)
     groups = all_groups if groups is None else list(groups)
     unknown = sorted(set(groups) - set(all_groups))
     if unknown or not groups:
