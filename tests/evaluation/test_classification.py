@@ -36,7 +36,7 @@ def test_leave_one_subject_out_the_two_bandai_folds(fox_design, data_root):
     Measured with the defaults (``classify-eval examples/fox.toml``, all six folds): cyclic
     0.921, non-cyclic 0.998; dataset-1 0.886 / 0.997, dataset-2 0.960 / 1.000. New performers
     are harder than new takes (the clip folds of ``test_leave_clips_out_meets_the_issue_bounds``:
-    0.982 / 0.995): the misses are acted styles no other subject shows: dataset-2's "elderly"
+    0.981 / 0.995): the misses are acted styles no other subject shows: dataset-2's "elderly"
     runs (no flight phase, at walking speed: labelled walk), dataset-1's hesitant
     "not-confident" walk at 0.47 m/s with the hands at the chest (labelled non_cyclic) and its
     bouncy "musical" and "happy" walks (labelled run)."""
@@ -87,8 +87,8 @@ def test_leave_clips_out_meets_the_issue_bounds(fox_design, data_root):
     """The issue's measure: every labelled real clip (201 held out by the spec and the spec's own
     11) dealt into 10 folds by class; each fold tested on a classifier trained on the spec's
     training set and the other folds' clips, with the design's settings. Measured (``classify-eval
-    examples/fox.toml --protocol clips``): cyclic 0.982, non-cyclic 0.995; the issue asks 0.95 and
-    0.90."""
+    examples/fox.toml --protocol clips``): cyclic 0.981, non-cyclic 0.995 (0.982 / 0.995 with the
+    round-robin deal before ``StratifiedGroupKFold``); the issue asks 0.95 and 0.90."""
     assert CLIP_FOLDS == 10
     ev = leave_clips_out(fox_design, data_root=data_root)
     folds = {f["group"]: f for f in ev.report["folds"]}

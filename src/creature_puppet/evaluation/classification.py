@@ -23,7 +23,7 @@ Three protocols measure the classifier on the shared data:
 
 Measured on the Fox spec (``creature-puppet classify-eval examples/fox.toml``; units of the cyclic
 clips labelled with their motion / units of the non-cyclic clips labelled ``non_cyclic``):
-spec 0.853 / 0.999 (201 clips), clip folds 0.982 / 0.995 (212 clips), leave one subject out
+spec 0.853 / 0.999 (201 clips), clip folds 0.981 / 0.995 (212 clips), leave one subject out
 0.921 / 0.998 (212 clips, six folds). The subject folds miss what no other subject shows: most
 of their 141 missed cyclic units are in a few clips of acted styles: dataset-1's hesitant
 "not-confident" walk at 0.47 m/s, hands held at the chest (39 of its 48 units labelled
@@ -301,8 +301,8 @@ def leave_one_subject_out(
 ) -> Evaluation:
     """Leave one subject group out over every labelled real clip of the shared data.
 
-    The labelled clips are the held-out ones of :func:`heldout_clips` whose class is one of the
-    spec's, plus the spec's own clips; each belongs to the group :func:`subject_group` gives its
+    The labelled clips are the held-out ones of :func:`~.data.heldout_clips` whose class is one of the
+    spec's, plus the spec's own clips; each belongs to the group :func:`~.data.subject_group` gives its
     MANIFEST entry (a spec clip the MANIFEST lacks forms the group ``"spec"``). For each group
     ``g`` a classifier is trained with the design's settings (:func:`design_classifier`: the
     background noise, the augmentation, the standardisation) on the spec's clips and the
@@ -389,7 +389,7 @@ def leave_clips_out(
     """Clip-grouped cross-validation over every labelled real clip of the shared data.
 
     The clips, and the settings of each fold, are those of :func:`leave_one_subject_out`; only
-    the grouping differs: the clips are dealt into ``n_folds`` folds by :func:`clip_folds`, and
+    the grouping differs: the clips are dealt into ``n_folds`` folds by :func:`~.folds.clip_folds`, and
     each fold is tested on a classifier trained on the spec's clips and every labelled clip of
     the other folds. No clip, and no copy made from it, is ever on both sides. With
     ``n_folds=0`` each clip is its own fold: leave one clip out, one fit per clip (212 for the
