@@ -18,13 +18,12 @@ from creature_puppet.classify import (
     build_training_set,
     classify_clip,
     design_classifier,
-    evaluate_classifier,
-    leave_one_clip_out,
     transplant_arms,
     unit_features,
     window_features,
 )
 from creature_puppet.config import load_spec
+from creature_puppet.evaluation.classification import evaluate_classifier, leave_one_clip_out
 from creature_puppet.io.archive import read_archive, write_archive
 from creature_puppet.io.assets import load_design_data, load_performer
 
