@@ -25,7 +25,7 @@ from .metrics import (
 )
 from .performances import LoadedClip
 
-__all__ = ["Measured", "Thresholds", "gait_windows", "measure", "valid_ticks"]
+__all__ = ["Continuity", "Measured", "NewPoses", "Thresholds", "gait_windows", "measure", "valid_ticks"]
 
 
 @dataclass(frozen=True)
@@ -55,28 +55,61 @@ class Thresholds:
 
 
 @dataclass(frozen=True, eq=False)
+class Continuity:
+    """Steps, pops and skating of one (clip, method); steps in range units of the measured DOFs."""
+
+    steps: np.ndarray
+    """(n_ticks - 1, n_active) float: per-tick |step| of each measured DOF"""
+    accels: np.ndarray
+    """(n_ticks - 2, n_active) float: per-tick |second difference|"""
+    pops: np.ndarray
+    """(n_pops,) int: ticks at which a DOF steps over ``pop_factor`` x its designed maximum"""
+    pops_raw: np.ndarray | None
+    """the same without the runtime's step limiter (None: not run)"""
+    pops_global: int
+    """pops by the any-DOF rule (every DOF against the fastest DOF's designed maximum)"""
+    pops_global_raw: int | None
+    """the same without the step limiter"""
+    limiter_ticks: int
+    """ticks at which the step limiter was active"""
+    planted: np.ndarray
+    """(n_ticks, n_feet) bool: planted feet (creature's own frame)"""
+    skate: np.ndarray
+    """(n_ticks, n_feet) float: planted-foot world speed / body size (1/s), NaN where not planted"""
+
+
+@dataclass(frozen=True, eq=False)
+class NewPoses:
+    """How far the poses of one (clip, method) go from the designed ones, and whom they follow."""
+
+    nearest: np.ndarray
+    """(n_ticks,) float: RMS range-unit distance to the nearest designed frame"""
+    inside: np.ndarray
+    """(n_ticks,) bool: every DOF inside its range"""
+    noncyc: np.ndarray
+    """(n_ticks,) bool: non-cyclic truth, after the skip"""
+    follow: list[dict]
+    """per non-cyclic stretch: spread of the poses and correlation of mapped DOFs with their markers"""
+
+
+@dataclass(frozen=True, eq=False)
 class Measured:
     """Per-tick arrays and per-event records of one (clip, method)."""
 
     perf: Performance
-    truth: list
-    units: list  # (tick, truth, predicted)
+    """the run"""
+    truth: list[str | None]
+    """(n_ticks,) the class each tick's performer label means (None: ambiguous)"""
+    units: list[tuple[int, str, str]]
+    """(tick, truth, predicted) of every completed unit of known truth (none for pose-only)"""
     windows: list[dict]
-    steps: np.ndarray  # (n_ticks - 1, n_active) range units
-    accels: np.ndarray
-    pops: np.ndarray
-    pops_raw: np.ndarray | None
-    pops_global: int
-    pops_global_raw: int | None
-    limiter_ticks: int
-    planted: np.ndarray
-    skate: np.ndarray  # (n_ticks, n_feet) planted-foot speed / size, NaN where not planted
-    nearest: np.ndarray  # (n_ticks,)
-    inside: np.ndarray  # (n_ticks,) bool
-    noncyc: np.ndarray  # (n_ticks,) bool, non-cyclic truth after the skip
-    follow: list[dict]
+    """the gait windows (:func:`gait_windows`)"""
     latency: list[dict]
+    """recognition latencies (none for pose-only)"""
     cosines: np.ndarray | None
+    """(n_ticks, n_segments) limb-direction cosines for a humanoid character"""
+    continuity: Continuity
+    poses: NewPoses
 
 
 def valid_ticks(truth: Sequence, skip: int) -> np.ndarray:
@@ -181,6 +214,8 @@ def measure(ctx: SpecContext, clip: LoadedClip, method: str, perf: Performance, 
         side = (full[:, ci["r_hip"]] - full[:, ci["l_hip"]]) + (full[:, ci["r_shoulder"]] - full[:, ci["l_shoulder"]])
         c_head = np.arctan2(side[:, 2], -side[:, 0])
         cos = limb_cosines(perf.performer, full, heading_from_positions(perf.performer), c_head, segs)
-    return Measured(perf=perf, truth=truth, units=units, windows=windows, steps=steps, accels=accels, pops=pops,
-                     pops_raw=pops_raw, pops_global=pops_global, pops_global_raw=pops_global_raw, limiter_ticks=limiter, planted=planted, skate=skate, nearest=nearest,
-                     inside=inside, noncyc=noncyc, follow=follow, latency=latency, cosines=cos)
+    continuity = Continuity(steps=steps, accels=accels, pops=pops, pops_raw=pops_raw, pops_global=pops_global,
+                            pops_global_raw=pops_global_raw, limiter_ticks=limiter, planted=planted, skate=skate)
+    poses = NewPoses(nearest=nearest, inside=inside, noncyc=noncyc, follow=follow)
+    return Measured(perf=perf, truth=truth, units=units, windows=windows, latency=latency, cosines=cos,
+                    continuity=continuity, poses=poses)

@@ -22,11 +22,11 @@ def range_summary(ctx: SpecContext, ms: Measured, a: int, b: int, thr: Threshold
     """Measures over ticks [a, b) of one (clip, method): a whole clip or one segment."""
     units = [(tr, p) for t, tr, p in ms.units if a <= t < b]
     wins = [w for w in ms.windows if a <= w["start"] < b]
-    nc = ms.noncyc[a:b]
-    new = (ms.nearest[a:b] > thr.new_pose_distance) & ms.inside[a:b]
-    fol = [f for f in ms.follow if a <= f["start"] < b]
+    nc = ms.poses.noncyc[a:b]
+    new = (ms.poses.nearest[a:b] > thr.new_pose_distance) & ms.poses.inside[a:b]
+    fol = [f for f in ms.poses.follow if a <= f["start"] < b]
     lat = [e for e in ms.latency if a <= e["onset"] < b]
-    sk = ms.skate[a:b]
+    sk = ms.continuity.skate[a:b]
     cyc_ticks = np.array([t is not None and t != NON_CYCLIC for t in ms.truth[a:b]])
     out = {
         "ticks": int(b - a),
@@ -44,7 +44,7 @@ def range_summary(ctx: SpecContext, ms: Measured, a: int, b: int, thr: Threshold
         "follow_share": rounded(finite_median(f["share_following"] for f in fol)),
         "follow_median_r": rounded(finite_median(f["median_r"] for f in fol)),
         "skate_cyclic_median_h_per_s": rounded(np.nanmedian(sk[cyc_ticks])) if np.isfinite(sk[cyc_ticks]).any() else None,
-        "pops": int(np.count_nonzero((ms.pops >= a) & (ms.pops < b))),
+        "pops": int(np.count_nonzero((ms.continuity.pops >= a) & (ms.continuity.pops < b))),
         "latency": [{"label": e["label"], "onset": e["onset"], "frames": e["latency_frames"]} for e in lat],
     }
     if ms.cosines is not None:
@@ -62,16 +62,16 @@ def aggregate(ctx: SpecContext, method: str, runs: list[tuple[LoadedClip, Measur
     cyc_total = sum(int(conf[truths.index(t)].sum()) for t in cyc_rows)
     cyc_hit = sum(int(conf[truths.index(t), classes.index(t)]) for t in cyc_rows if t in classes)
     wins = [w for _, ms in runs for w in ms.windows]
-    steps = np.concatenate([ms.steps.ravel() for _, ms in runs])
-    accels = np.concatenate([ms.accels.ravel() for _, ms in runs])
+    steps = np.concatenate([ms.continuity.steps.ravel() for _, ms in runs])
+    accels = np.concatenate([ms.continuity.accels.ravel() for _, ms in runs])
     ticks = sum(ms.perf.n_ticks for _, ms in runs)
     step_s = np.concatenate([ms.perf.step_s for _, ms in runs])
-    nc = np.concatenate([ms.noncyc for _, ms in runs])
-    new = np.concatenate([(ms.nearest > thr.new_pose_distance) & ms.inside for _, ms in runs])
-    near = np.concatenate([ms.nearest for _, ms in runs])
-    fol = [f for _, ms in runs for f in ms.follow]
+    nc = np.concatenate([ms.poses.noncyc for _, ms in runs])
+    new = np.concatenate([(ms.poses.nearest > thr.new_pose_distance) & ms.poses.inside for _, ms in runs])
+    near = np.concatenate([ms.poses.nearest for _, ms in runs])
+    fol = [f for _, ms in runs for f in ms.poses.follow]
     cyc_ticks = np.concatenate([np.array([t is not None and t != NON_CYCLIC for t in ms.truth]) for _, ms in runs])
-    skate = np.concatenate([ms.skate for _, ms in runs])
+    skate = np.concatenate([ms.continuity.skate for _, ms in runs])
     sk_c = skate[cyc_ticks]
     sk_c = sk_c[np.isfinite(sk_c)]
     sk_all = skate[np.isfinite(skate)]
@@ -113,12 +113,12 @@ def aggregate(ctx: SpecContext, method: str, runs: list[tuple[LoadedClip, Measur
             "step_p99": rounded(np.percentile(steps, 99), 5), "step_max": rounded(steps.max(), 5),
             "accel_p99": rounded(np.percentile(accels, 99), 5), "accel_max": rounded(accels.max(), 5),
             "designed_step_max": rounded(ctx.limits.designed_max_step, 5), "designed_accel_max": rounded(ctx.limits.designed_max_accel, 5),
-            "pops": int(sum(ms.pops.size for _, ms in runs)),
-            "pops_without_limiter": None if any(ms.pops_raw is None for _, ms in runs) else int(sum(ms.pops_raw.size for _, ms in runs)),
-            "pops_any_dof_rule": int(sum(ms.pops_global for _, ms in runs)),
-            "pops_any_dof_rule_without_limiter": None if any(ms.pops_global_raw is None for _, ms in runs)
-            else int(sum(ms.pops_global_raw for _, ms in runs)),
-            "limiter_active_share": rounded(sum(ms.limiter_ticks for _, ms in runs) / max(ticks, 1)),
+            "pops": int(sum(ms.continuity.pops.size for _, ms in runs)),
+            "pops_without_limiter": None if any(ms.continuity.pops_raw is None for _, ms in runs) else int(sum(ms.continuity.pops_raw.size for _, ms in runs)),
+            "pops_any_dof_rule": int(sum(ms.continuity.pops_global for _, ms in runs)),
+            "pops_any_dof_rule_without_limiter": None if any(ms.continuity.pops_global_raw is None for _, ms in runs)
+            else int(sum(ms.continuity.pops_global_raw for _, ms in runs)),
+            "limiter_active_share": rounded(sum(ms.continuity.limiter_ticks for _, ms in runs) / max(ticks, 1)),
             "skate_cyclic_median_h_per_s": rounded(np.median(sk_c)) if sk_c.size else None,
             "skate_cyclic_p95_h_per_s": rounded(np.percentile(sk_c, 95)) if sk_c.size else None,
             "skate_all_median_h_per_s": rounded(np.median(sk_all)) if sk_all.size else None,
@@ -139,7 +139,7 @@ def aggregate(ctx: SpecContext, method: str, runs: list[tuple[LoadedClip, Measur
             "latency_enter_from_start": lat_stats([e for e in lat if e["label"] != NON_CYCLIC and e["from_start"]]),
             "latency_exit": lat_stats([e for e in lat if e["label"] == NON_CYCLIC]),
         },
-        "valid": bool(all(np.all(np.isfinite(ms.perf.dofs)) and ms.inside.all() for _, ms in runs)),
+        "valid": bool(all(np.all(np.isfinite(ms.perf.dofs)) and ms.poses.inside.all() for _, ms in runs)),
     }
     if ctx.humanoid is not None:
         cos = np.concatenate([ms.cosines for _, ms in runs])

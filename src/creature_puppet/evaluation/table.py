@@ -1,5 +1,5 @@
 """Table 7.1 of the thesis from measured numbers: rows x methods, each cell a Y/N with the
-numbers behind it and the rule that decided it (thresholds in :class:`~.run.Thresholds`)."""
+numbers behind it and the rule that decided it (thresholds in :class:`~.measures.Thresholds`)."""
 
 from __future__ import annotations
 
