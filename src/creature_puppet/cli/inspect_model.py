@@ -30,7 +30,7 @@ def cmd_graph(args: argparse.Namespace) -> int:
 
 
 def cmd_classify(args: argparse.Namespace) -> int:
-    from ..classify.evaluation import classify_clip
+    from ..classify import classify_clip
     from ..classify.timeline import format_classification
     from ..core.errors import InputError
     from ..io.performer import read_performer
