@@ -1,30 +1,19 @@
-"""Shared, trained-once fixtures of the classifier tests: the Fox spec's classifier and the real
-held-out clips of the shared data."""
+"""Shared fixtures of the classifier tests: the Fox spec's classifier (the one in the session's
+``fox_model``, tests/conftest.py) and the real held-out clips of the shared data."""
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import pytest
 
-from creature_puppet.classify import design_classifier, heldout_clips
-from creature_puppet.config import load_spec
-from creature_puppet.io.assets import load_design_data
+from creature_puppet.classify import heldout_clips
 from creature_puppet.io.performer import read_performer
 
-REPO = Path(__file__).resolve().parents[2]
-FOX_SPEC = REPO / "examples" / "fox.toml"
-
 
 @pytest.fixture(scope="session")
-def fox_design(data_root):
-    return load_design_data(load_spec(FOX_SPEC), data_root)
-
-
-@pytest.fixture(scope="session")
-def fox_classifier(fox_design):
-    """(classifier, report) trained on the Fox spec with the default settings."""
-    return design_classifier(fox_design)
+def fox_classifier(fox_model):
+    """(classifier, report) trained on the Fox spec with the default settings: the classifier
+    of the session's Fox model (``train`` fits it with ``design_classifier``) and its report."""
+    return fox_model.classifier, fox_model.design["classifier"]
 
 
 @pytest.fixture(scope="session")

@@ -17,7 +17,6 @@ from creature_puppet.classify import (
     airborne_fraction,
     build_training_set,
     classify_clip,
-    design_classifier,
     evaluate_classifier,
     leave_one_clip_out,
     transplant_arms,
@@ -191,8 +190,9 @@ def test_heldout_accuracy_on_the_shared_data(fox_design, fox_classifier, heldout
 
 
 def test_leave_one_clip_out_on_the_spec(fox_design):
-    # one (C, gamma) to keep it quick; each round retrains without one of the spec's clips
-    ev = leave_one_clip_out(fox_design, classifier=MotionClassifier(C=10.0, gamma_factor=1.0,
+    # one (C, gamma) and no calibration folds (n_folds=1: the labels do not depend on the
+    # calibration) to keep it quick; each round retrains without one of the spec's clips
+    ev = leave_one_clip_out(fox_design, classifier=MotionClassifier(C=10.0, gamma_factor=1.0, n_folds=1,
                                                                     blocks=UnitFeatureSpec().block_widths))
     per = {c["file"]: np.mean(np.array(c["predicted"]) == c["truth"]) for c in ev.clips}
     assert per["dataset-2_run_normal_001"] > 0.8 and per["dataset-2_run_normal_002"] > 0.8
@@ -214,9 +214,10 @@ def test_classify_clip_timeline(fox_classifier, heldout):
 
 
 # --------------------------------------------------------------------------------- demo spec
-def test_demo_spec_recognises_walk_run_and_stand():
+def test_demo_spec_recognises_walk_run_and_stand(demo_model):
     design = load_design_data(load_spec(DEMO_SPEC))
-    clf, report = design_classifier(design)
+    # the session's demo model (tests/conftest.py): its classifier is design_classifier(design)
+    clf, report = demo_model.classifier, demo_model.design["classifier"]
     assert report["classes"] == ["gallop", "non_cyclic", "walk"]
     truth = {"walk": "walk", "run": "gallop", "stand": NON_CYCLIC, "wave": NON_CYCLIC, "raise_arm": NON_CYCLIC}
     clips = []

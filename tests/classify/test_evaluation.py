@@ -32,6 +32,7 @@ def test_subject_groups_of_the_shared_data(manifest, fox_design, data_root):
                       "cmu-subject-7"}
 
 
+@pytest.mark.slow
 def test_leave_one_subject_out_the_two_bandai_folds(fox_design, data_root):
     """The two Bandai-Namco folds (3,354 of the protocol's 3,455 units; the four CMU folds hold
     101 units and cost most, each training on nearly everything) with the default settings.
@@ -86,6 +87,7 @@ def test_clip_folds_deal_the_clips_by_class():
             clip_folds(files, bad)
 
 
+@pytest.mark.slow
 def test_leave_clips_out_meets_the_issue_bounds(fox_design, data_root):
     """The issue's measure: every labelled real clip (201 held out by the spec and the spec's own
     11) dealt into 10 folds by class; each fold tested on a classifier trained on the spec's

@@ -166,9 +166,8 @@ def test_failed_convert_leaves_no_output(capsys, tmp_path, data_root):
     assert code == 2 and not out.exists() and not list(tmp_path.iterdir())
 
 
-def test_run_graph_and_classify_on_a_trained_model(capsys, tmp_path, data_root):
-    model = tmp_path / "demo.puppet"
-    assert run(capsys, "train", DEMO_SPEC, "-o", model)[0] == 0
+def test_run_graph_and_classify_on_a_trained_model(capsys, tmp_path, demo_model_path):
+    model = demo_model_path  # the session's demo model, saved once (`train` itself: test_train_info_...)
     clip = tmp_path / "walk.json"
     from creature_puppet.demo import demo_performer_clip
     from creature_puppet.io.performer import write_performer
@@ -196,6 +195,7 @@ def test_eval_command_writes_the_report(capsys, tmp_path, data_root):
     assert any(tmp_path.glob("plots/*.png"))
 
 
+@pytest.mark.slow
 def test_classify_eval_leave_one_subject_out_fold(capsys, data_root):
     # one fold of the leave-one-subject-out protocol: CMU subject 7's two walks held out
     code, out, _ = run(capsys, "classify-eval", EXAMPLES / "fox.toml", "--protocol", "loso", "--groups",
@@ -203,6 +203,17 @@ def test_classify_eval_leave_one_subject_out_fold(capsys, data_root):
     assert code == 0 and "cyclic accuracy" in out and "cmu-subject-7" in out
     acc = float(out.split("cyclic accuracy ")[1].split()[0])
     assert acc >= 0.8  # measured 0.875: the two misses are the T-pose first units of 07_06 and 07_12
+
+
+def test_classify_eval_leave_one_subject_out_fold_on_a_few_clips(capsys, few_clips_root):
+    # the same fold and text report, trained on the spec's clips and four other CMU clips only
+    # (the data root lists 17 labelled clips): the quick version of the test above
+    code, out, _ = run(capsys, "classify-eval", EXAMPLES / "fox.toml", "--protocol", "loso", "--groups",
+                       "cmu-subject-7", "--window-stride", "40", "--data-root", few_clips_root)
+    assert code == 0 and "cyclic accuracy" in out and "cmu-subject-7" in out
+    assert "2 clips" in out and " 15 clips" in out  # per fold: tested on CMU 7's two, trained on the other 15
+    acc = float(out.split("cyclic accuracy ")[1].split()[0])
+    assert acc >= 0.8
 
 
 def test_classify_eval_clip_fold(capsys, data_root):

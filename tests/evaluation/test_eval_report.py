@@ -48,11 +48,8 @@ def test_the_numbers_separate_the_methods(small_run):
     assert t["human_to_human"]["hybrid"]["value"] == "n/a"  # no humanoid in this run
 
 
-def test_a_saved_model_is_evaluated_against_the_spec_it_holds(fox_model, data_root, tmp_path):
-    from creature_puppet.model import save_model
-
-    path = tmp_path / "fox.puppet"
-    save_model(path, fox_model)
+def test_a_saved_model_is_evaluated_against_the_spec_it_holds(fox_model_path, data_root):
+    path = fox_model_path  # the session's Fox model, saved once (tests/conftest.py)
     r = run_evaluation([path], CLIPS[1:], data_root=data_root, without_limiter=False)
     s = r["specs"]["fox"]
     assert s["spec"] == str(path) and s["methods"]["hybrid"]["continuity"]["pops_without_limiter"] is None

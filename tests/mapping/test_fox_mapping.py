@@ -1,23 +1,16 @@
 """The pose mapping designed from the real Fox spec (examples/fox.toml) on the shared data."""
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 
-from creature_puppet.config import load_spec
-from creature_puppet.io.assets import load_design_data
 from creature_puppet.io.performer import read_performer
 from creature_puppet.mapping.design import design_pose_mapping, performer_features
 from creature_puppet.model import load_model, save_model
-from creature_puppet.train import train
-
-EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
 
 @pytest.fixture(scope="module")
-def fox(data_root):
-    design = load_design_data(load_spec(EXAMPLES / "fox.toml"), data_root)
+def fox(fox_design):
+    design = fox_design
     mapping, md = design_pose_mapping(design)
     return design, mapping, md
 
@@ -67,8 +60,8 @@ def test_arm_dofs_follow_the_arm(fox, data_root):
     assert max(corr) > 0.8
 
 
-def test_model_file_round_trip_predicts_the_same(tmp_path, data_root):
-    model = train(EXAMPLES / "fox.toml", data_root=data_root)
+def test_model_file_round_trip_predicts_the_same(tmp_path, fox_model):
+    model = fox_model
     path = tmp_path / "fox.puppet"
     save_model(path, model)
     back = load_model(path)
@@ -80,10 +73,10 @@ def test_model_file_round_trip_predicts_the_same(tmp_path, data_root):
     assert path.stat().st_size < 5e6
 
 
-def test_svr_alternative_fits_the_cycles(data_root):
+def test_svr_alternative_fits_the_cycles(fox_design):
     import dataclasses
 
-    design = load_design_data(load_spec(EXAMPLES / "fox.toml"), data_root)
+    design = fox_design
     params = dataclasses.replace(design.spec.parameters, mapper="svr")
     mapping, md = design_pose_mapping(design, params)
     act = design.table.active

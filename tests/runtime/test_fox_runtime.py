@@ -1,24 +1,21 @@
 """The puppetry phase with the Fox model trained from examples/fox.toml, on real clips in none of its specs."""
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 
 from creature_puppet.core.motion import PerformerMotion, dofs_from_local
 from creature_puppet.io.performer import read_performer
 from creature_puppet.runtime import NON_CYCLIC, Puppeteer, run_performance
-from creature_puppet.train import train
 
-EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 WALKS = ["cmu/cmu_02_01_walk", "cmu/cmu_05_01_walk", "cmu/cmu_06_01_walk", "cmu/cmu_07_06_walk",
          "cmu/cmu_07_12_brisk_walk", "bandai/dataset-1_walk_normal_001", "bandai/dataset-2_walk_active_002",
          "bandai/dataset-2_walk_elderly_001", "bandai/dataset-2_walk_youthful_003"]
 
 
-@pytest.fixture(scope="module")
-def fox(data_root):
-    return train(EXAMPLES / "fox.toml", data_root=data_root)
+@pytest.fixture
+def fox(fox_model):
+    """The session's Fox model of examples/fox.toml (tests/conftest.py)."""
+    return fox_model
 
 
 def clip(data_root, name):
