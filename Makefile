@@ -1,13 +1,14 @@
 # Two set-up commands for a fresh machine (see README.md):
 #   make demo   create .venv, install, run the main job on the embedded demo creature and performer
-#   make test   create .venv, install, install the test tools, run the whole test suite
+#   make test   create .venv, install, install the test tools, lint, run the test suite without the
+#               slow real-data protocols (pytest -m "not slow"); make test-all runs those too
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
 OUT    ?= out/demo
 
-.PHONY: demo test bench install test-tools lint clean
+.PHONY: demo test test-all bench install test-tools lint clean
 
 install: $(STAMP)
 
@@ -33,7 +34,13 @@ test-tools: tools/node_modules/.stamp
 	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq blender python3-numpy >/dev/null; \
 	  else echo "make test needs Blender (Debian: apt-get install blender) for the export import test" >&2; exit 1; fi; }
 
-test: $(STAMP) test-tools
+# make test: ruff, then every test but those marked slow (the full cross-validations of the
+# classifier over every labelled real clip); each slow check has a quick version in make test
+test: $(STAMP) test-tools lint
+	$(BIN)/python -m pytest -m "not slow"
+
+# make test-all: ruff and the whole suite, the slow real-data protocols included
+test-all: $(STAMP) test-tools lint
 	$(BIN)/python -m pytest
 
 # speed targets (pytest-benchmark) and the bench report; not part of make test
