@@ -42,7 +42,11 @@ def manifest(data_root: Path) -> list[dict]:
 def fox_design(data_root):
     """The Fox spec (examples/fox.toml) loaded on the shared data: a DesignData."""
     from creature_puppet.config import load_spec
-    from creature_puppet.io.assets import load_design_data
+
+    try:
+        from creature_puppet.assets import load_design_data
+    except ImportError:  # before the spec loaders moved to the top-level assets module
+        from creature_puppet.io.assets import load_design_data
 
     return load_design_data(load_spec(FOX_SPEC), data_root)
 
