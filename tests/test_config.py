@@ -37,7 +37,7 @@ def test_good_spec_parses():
     [
         (with_(character={}), "character.file"),
         (with_(tags={"head": ["nose"]}), "tags.head"),
-        (with_(tags={}), "tags"),
+        (with_(tags=["head"]), "tags"),
         (with_(cyclic=[]), "cyclic"),
         (with_(cyclic__0__name="non_cyclic"), "cyclic[0].name"),
         (with_(cyclic__0__performer=[{"file": "a.bvh", "frames": [5, 2]}]), "cyclic[0].performer[0].frames"),
@@ -54,6 +54,19 @@ def test_bad_values_name_their_key(doc, field):
     with pytest.raises(InputError) as e:
         parse_spec(doc, "s.toml")
     assert f"s.toml: {field}" in str(e.value)
+
+
+def test_a_draft_spec_may_have_no_or_empty_tags_and_train_refuses_it(tmp_path):
+    from creature_puppet.train import train
+
+    assert parse_spec(with_(tags={}), "s.toml").tags == {}
+    doc = dict(GOOD)
+    del doc["tags"]
+    assert parse_spec(doc, "s.toml").tags == {}
+    p = tmp_path / "draft.toml"
+    p.write_text('[character]\nfile = "demo:creature"\n[[cyclic]]\nname = "walk"\nanimation = "walk"\nperformer = "demo:walk"\n')
+    with pytest.raises(InputError, match="draft.toml: tags: needs at least one joint pattern"):
+        train(p)
 
 
 def test_bad_toml_and_missing_file(tmp_path):

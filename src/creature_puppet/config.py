@@ -230,9 +230,10 @@ def parse_spec(doc: dict, path: str | Path = "<spec>") -> PuppetSpec:
     _check_unknown(ch, {"file"}, path, "character.")
     character = _require(ch, "file", str, path, "character.")
 
-    tags_doc = _require(doc, "tags", dict, path, "")
-    if not tags_doc:
-        raise InputError("needs at least one joint pattern", path, field="tags")
+    # [tags] may be missing or empty while the spec is drafted (suggest-tags fills it); train refuses that
+    tags_doc = doc.get("tags", {})
+    if not isinstance(tags_doc, dict):
+        raise InputError(f"must be a table, got {type(tags_doc).__name__}", path, field="tags")
     tags: dict[str, tuple[str, ...]] = {}
     for pattern, markers in tags_doc.items():
         ms = _str_list(markers, path, f"tags.{pattern}")

@@ -33,6 +33,11 @@ def train(
     times: dict[str, float] = {}
     t0 = time.perf_counter()
     spec = load_spec(spec_path)
+    if not spec.tags:
+        from .core.errors import InputError
+
+        raise InputError("needs at least one joint pattern to train (creature-puppet suggest-tags SPEC proposes them)",
+                         spec_path, field="tags")
     say(f"loading {spec.character} and {sum(len(c.performer) for c in spec.cyclic)} cyclic clips ...")
     design = load_design_data(spec, data_root)
     times["load_s"] = time.perf_counter() - t0

@@ -10,13 +10,14 @@ from .options import add_data_root
 
 
 def cmd_suggest_tags(args: argparse.Namespace) -> int:
-    from ..assets import load_design_data
+    from ..assets import load_character
     from ..config import load_spec
-    from ..mapping.tags import format_tags, suggest_tags
+    from ..mapping.tags import format_tags, suggest_skeleton_tags
 
     spec = load_spec(args.spec)
-    design = load_design_data(spec, args.data_root)
-    text = format_tags(suggest_tags(design, n_markers=args.markers))
+    character = load_character(spec.character, args.data_root, fps=spec.parameters.fps)
+    suggestions = suggest_skeleton_tags(character.skeleton)
+    text = format_tags([s.with_markers(args.markers) for s in suggestions])
     header = f"# suggested by creature-puppet suggest-tags {args.spec}: review before use\n"
     if args.output:
         from ..io.files import atomic_write
@@ -57,13 +58,14 @@ def register(sub) -> None:
     p = sub.add_parser(
         "suggest-tags",
         help="propose DOF tags (character joints -> performer markers) for a spec",
-        description="For each joint group of the spec's character, propose the performer markers whose "
-        "motion (phase-aligned correlation over the paired cyclic clips) and place (in a reared-up "
-        "body frame) best match it; prints a [tags] table for the designer to review.",
+        description="For each joint group of the spec's character, propose the performer markers of its "
+        "body part (head, neck, spine, hips, tail, an arm or a leg and its side), found from the rest pose "
+        "and the joint names; each line says the part, a confidence and the cues, and REVIEW marks the "
+        "groups whose cues disagree. The spec's own [tags] may be missing or empty. Prints a [tags] table.",
     )
     p.add_argument("spec", help="puppet spec (TOML)")
     p.add_argument("-o", "--output", metavar="FILE", help="write the table to FILE instead of printing it")
-    p.add_argument("--markers", type=int, default=2, help="markers per group (default 2)")
+    p.add_argument("--markers", type=int, default=2, help="at most this many markers per group (default 2)")
     add_data_root(p)
     p.set_defaults(func=cmd_suggest_tags)
 
