@@ -341,7 +341,6 @@ def _structure(sk: Skeleton) -> tuple[list[str | None], np.ndarray, list[str], d
             part[r] = "root"
     # helpers steer the nearest limb joint of their side (ties: the first)
     steer: dict[int, int] = {}
-    limb_joints = np.flatnonzero(limb_of >= 0)
     # the knee or elbow of each limb: the joint halfway along its longest path; and its lowest joint
     interior = []
     lowest = [int(sub[s0][np.argmin(P[sub[s0], 1])]) for s0 in limbs]
