@@ -48,6 +48,13 @@ def test_info_lists_the_manifest_animations_with_durations(capsys, data_root, ma
         assert abs(got[k] - want[k]) < 0.01
     code, text, _ = run(capsys, "info", data_root / "characters" / name)
     assert all(k in text for k in want) and "closed loop" in text
+    # the joints as a tree: every joint on its own line, a child indented two more than its parent
+    assert f"joint tree: {len(info['joints'])} joints" in text
+    lines = text.split("joint tree:")[1].splitlines()[1:]
+    indent = {ln.strip(): len(ln) - len(ln.lstrip()) for ln in lines}
+    for j in info["joints"]:
+        if j["parent"] is not None:
+            assert indent[j["name"]] == indent[j["parent"]] + 2, j
 
 
 def test_info_bvh_reports_units_up_and_height(capsys, data_root):

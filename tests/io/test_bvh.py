@@ -559,7 +559,7 @@ def test_writer_rotation_orders(order: str, tmp_path: Path) -> None:
     np.testing.assert_allclose(a2.global_positions(s2), anim.global_positions(skel), atol=1e-6)
 
 
-def test_writer_bakes_uniform_scale(tmp_path: Path) -> None:
+def test_writer_bakes_uniform_and_non_uniform_scales(tmp_path: Path) -> None:
     skel, anim = _tiny(scale=2.0)
     out = tmp_path / "s.bvh"
     write_bvh(out, skel, anim)
@@ -572,8 +572,11 @@ def test_writer_bakes_uniform_scale(tmp_path: Path) -> None:
         rest_rotations=skel.rest_rotations,
         rest_scales=[[1, 2, 1], [1, 1, 1]],
     )
-    with pytest.raises(ValueError, match="non-uniform"):
-        write_bvh(out, skel_bad, anim)
+    note = write_bvh(out, skel_bad, anim)
+    assert note is not None and "non-uniform" in note and "'root'" in note and "\n" not in note
+    s3, a3 = read_bvh(out).to_skeleton_animation(scale=0.01, up="y")
+    np.testing.assert_allclose(a3.global_positions(s3), anim.global_positions(skel_bad), atol=1e-6)
+    assert write_bvh(out, skel, anim) is None  # a uniform scale is baked without loss
 
 
 def test_parse_from_string_and_the_largest_clip(data_root: Path) -> None:

@@ -113,6 +113,11 @@ def test_skeletons_are_skin_joints_plus_ancestors(characters, data_root, manifes
         assert c.skeleton.n_joints == _entry(manifest, file)["joints"] + extra
         assert gltf_summary(data_root / file)["n_skeleton_joints"] == c.skeleton.n_joints
         assert np.sum(c.skeleton.parents < 0) == 1
+        # the summary's joint tree is the skeleton read_gltf builds: same joints, same parents
+        joints = gltf_summary(data_root / file)["joints"]
+        sk = c.skeleton
+        assert {j["name"]: j["parent"] for j in joints} == {
+            sk.names[k]: (sk.names[p] if p >= 0 else None) for k, p in enumerate(sk.parents)}
     fox = characters["Fox"].skeleton
     assert fox.names[:3] == ("root", "_rootJoint", "b_Root_00")
     wolf = characters["quaternius_Wolf"].skeleton

@@ -17,8 +17,8 @@ def write_run_outputs(model, perf, *, output: str | Path, bvh: str | Path | None
     write_glb_performance(output, model, perf)
     written.append(f"{output}  (the creature with the puppeted animation 'puppet' and its designed cycles)")
     if bvh:
-        write_bvh_performance(bvh, model, perf)
-        written.append(f"{bvh}  (the puppeted animation as BVH)")
+        note = write_bvh_performance(bvh, model, perf)
+        written.append(f"{bvh}  (the puppeted animation as BVH" + (f"; {note})" if note else ")"))
     if report:
         write_report(report, model, perf)
         written.append(f"{report}  (per frame: class, graph vertex, DOF sources, step time)")

@@ -6,7 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-__all__ = ["bvh_info", "format_info", "performer_info"]
+__all__ = ["bvh_info", "format_info", "format_joint_tree", "performer_info"]
 
 
 def bvh_info(path: str | Path, *, joint_map: str | None = None, scale: float | None = None,
@@ -65,12 +65,33 @@ def performer_info(path: str | Path) -> dict[str, Any]:
     }
 
 
+def format_joint_tree(names, parents) -> list[str]:
+    """Joints as an indented tree, one line each, depth first (children in index order).
+
+    Parameters
+    ----------
+    names : sequence of str, length n_joints
+    parents : sequence of int, length n_joints — parent index, -1 for a root.
+    """
+    children: dict[int, list[int]] = {}
+    for j, p in enumerate(parents):
+        children.setdefault(int(p), []).append(j)
+    lines: list[str] = []
+    stack = [(j, 0) for j in reversed(children.get(-1, []))]
+    while stack:
+        j, depth = stack.pop()
+        lines.append("  " * depth + str(names[j]))
+        stack.extend((c, depth + 1) for c in reversed(children.get(j, [])))
+    return lines
+
+
 def format_info(info: dict[str, Any]) -> str:
     """An info dict (:func:`bvh_info`, :func:`performer_info`, ``gltf_summary``,
     ``model_info``) as aligned ``key: value`` lines; a glTF's ``animations`` one per line with
-    duration, channel count and whether the loop closes. ``info`` is not modified."""
+    duration, channel count and whether the loop closes; its ``joints`` as an indented tree. ``info`` is not modified."""
     info = dict(info)
     anims = info.pop("animations", None)
+    joints = info.pop("joints", None)
     lines = []
     for k, v in info.items():
         if isinstance(v, list) and v and isinstance(v[0], dict):
@@ -84,4 +105,9 @@ def format_info(info: dict[str, Any]) -> str:
             err = a["loop_rot_err_deg"]
             loop = "closed loop" if err < 1.0 else f"not closed: last key {err:.1f} deg from the first"
             lines.append(f"{'':>18}  {a['name']:<34} {a['duration_s']:7.3f} s  {a['n_channels']:3d} channels  {loop}")
+    if joints is not None:
+        index = {j["name"]: k for k, j in enumerate(joints)}
+        tree = format_joint_tree([j["name"] for j in joints], [index.get(j["parent"], -1) for j in joints])
+        lines.append(f"{'joint tree':>18}: {len(joints)} joints")
+        lines += [f"{'':>18}  {line}" for line in tree]
     return "\n".join(lines)

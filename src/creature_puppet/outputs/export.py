@@ -35,11 +35,13 @@ def write_glb_performance(path: str | Path, model, perf: Performance) -> None:
     write_glb(path, Character(name=c.name, skeleton=c.skeleton, meshes=c.meshes, animations=c.animations), animations)
 
 
-def write_bvh_performance(path: str | Path, model, perf: Performance) -> None:
-    """The puppeted animation of the creature's skeleton as BVH."""
+def write_bvh_performance(path: str | Path, model, perf: Performance) -> str | None:
+    """The puppeted animation of the creature's skeleton as BVH, node scales baked into the
+    offsets (:func:`creature_puppet.io.bvh.bake_scales`); returns the one-line note of what BVH
+    could not hold, or None."""
     from ..io.bvh import write_bvh
 
-    write_bvh(path, model.character.skeleton, performance_animation(model, perf))
+    return write_bvh(path, model.character.skeleton, performance_animation(model, perf))
 
 
 def performance_report(model, perf: Performance) -> dict:

@@ -36,7 +36,7 @@ positions.
 
 Modules: ``_units`` (:class:`BvhConversion`, unit and up detection), ``_file``
 (:class:`BvhFile`), ``_parse`` (:func:`read_bvh`, :func:`parse_bvh`), ``_write``
-(:func:`write_bvh`), ``_performer`` (:func:`plan_performer`, :func:`bvh_to_performer`),
+(:func:`write_bvh`, :func:`bake_scales`), ``_performer`` (:func:`plan_performer`, :func:`bvh_to_performer`),
 ``_rig`` (:func:`performer_to_bvh`, :func:`write_performer_bvh`).
 """
 
@@ -45,7 +45,7 @@ from ._parse import parse_bvh, read_bvh
 from ._performer import PerformerPlan, bvh_to_performer, plan_performer
 from ._rig import PERFORMER_BVH_ORDER, performer_to_bvh, write_performer_bvh
 from ._units import HUMAN_CHAIN_M, UNIT_FACTORS, UP_AXES, BvhConversion
-from ._write import write_bvh
+from ._write import bake_scales, write_bvh
 
 __all__ = [
     "CHANNEL_NAMES",
@@ -56,6 +56,7 @@ __all__ = [
     "BvhConversion",
     "BvhFile",
     "PerformerPlan",
+    "bake_scales",
     "bvh_to_performer",
     "parse_bvh",
     "performer_to_bvh",

@@ -19,11 +19,73 @@ def _check_name(name: str) -> None:
         raise ValueError(f"joint name {name!r} cannot be written to BVH (empty, whitespace or braces)")
 
 
-def _world_scales(parents: np.ndarray, local_scales: np.ndarray) -> np.ndarray:
-    gs = np.empty_like(local_scales)
-    for j, p in enumerate(parents):
-        gs[..., j, :] = local_scales[..., j, :] if p < 0 else gs[..., p, :] * local_scales[..., j, :]
-    return gs
+def _rigid(m: np.ndarray) -> np.ndarray:
+    """The nearest rotation of each 3x3 block of ``m`` (..., 3, 3): its polar factor."""
+    u, _, vt = np.linalg.svd(m)
+    r = u @ vt
+    flip = np.linalg.det(r) < 0
+    if np.any(flip):
+        u[flip, :, -1] *= -1
+        r[flip] = u[flip] @ vt[flip]
+    return r
+
+
+def _local_from_world(parents: np.ndarray, m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Scale-free local rotations (..., n, 4) and translations (..., n, 3) that put every joint at
+    the world position of the 4x4 transforms ``m`` (..., n, 4, 4), turned by their rotation part."""
+    rot = _rigid(m[..., :3, :3])
+    pos = m[..., :3, 3]
+    child = parents >= 0
+    lrot = rot.copy()
+    lpos = pos.copy()
+    pr = rot[..., parents[child], :, :]
+    lrot[..., child, :, :] = np.swapaxes(pr, -1, -2) @ rot[..., child, :, :]
+    lpos[..., child, :] = np.einsum("...ji,...j->...i", pr, pos[..., child, :] - pos[..., parents[child], :])
+    return quat.normalize(quat.from_matrix(lrot)), lpos
+
+
+def bake_scales(skeleton: Skeleton, animation: SkeletalAnimation, *, tol: float = 1e-4
+                ) -> tuple[Skeleton, SkeletalAnimation, str | None]:
+    """The skeleton and animation without node scales, for formats that hold none (BVH).
+
+    Every joint keeps its world position in every frame (the scales go into the offsets and
+    translations) and takes the rotation nearest to its world transform. A uniform scale is
+    baked exactly; a non-uniform one also moves the joints exactly, but the squash it gives the
+    joint's own frame (its children's directions stay right; the shape of a mesh would not) is
+    lost.
+
+    Parameters
+    ----------
+    skeleton : Skeleton
+    animation : SkeletalAnimation — ``local_scales`` None means the rest scales.
+    tol : float — relative spread of a joint's world scale below which it counts as uniform.
+
+    Returns
+    -------
+    skeleton : Skeleton — unit rest scales.
+    animation : SkeletalAnimation — ``local_scales`` None.
+    note : str or None — one line naming what could not be kept, None when nothing was lost.
+    """
+    from ...core.skeleton import global_matrices
+
+    parents = skeleton.parents
+    ls = animation.local_scales if animation.local_scales is not None else np.broadcast_to(
+        skeleton.rest_scales, animation.local_translations.shape)
+    m = global_matrices(parents, animation.local_rotations, animation.local_translations, ls)
+    m_rest = global_matrices(parents, skeleton.rest_rotations, skeleton.rest_translations, skeleton.rest_scales)
+    lr, lt = _local_from_world(parents, m)
+    rr, rt = _local_from_world(parents, m_rest)
+    sk = Skeleton(names=skeleton.names, parents=parents, rest_translations=rt, rest_rotations=rr)
+    out = SkeletalAnimation(name=animation.name, fps=animation.fps, local_rotations=lr, local_translations=lt)
+    world = np.linalg.norm(m[..., :3, :3], axis=-2)  # (..., n, 3) column norms: the world scale per axis
+    spread = np.ptp(world, axis=-1) / np.maximum(world.max(axis=-1), 1e-12)
+    bad = np.flatnonzero(np.max(spread.reshape(-1, skeleton.n_joints), axis=0) > tol) if world.size else []
+    note = None
+    if len(bad):
+        worst = float(np.max(spread))
+        note = (f"BVH holds no scales: {len(bad)} joints' non-uniform scale (up to {100 * worst:.1f} % between axes, "
+                f"e.g. {skeleton.names[bad[0]]!r}) baked into their offsets; positions are exact, the squash is dropped")
+    return sk, out, note
 
 
 def write_bvh(
@@ -37,7 +99,7 @@ def write_bvh(
     units_per_metre: float = 100.0,
     precision: int = 6,
     root_offset: str = "zero",
-) -> None:
+) -> str | None:
     """Write a skeleton and its animation as a BVH file (atomically: temp file, then rename).
 
     Parameters
@@ -47,8 +109,9 @@ def write_bvh(
         Joints are written depth first (children in index order), so a skeleton whose order is
         not depth first comes back reordered (names are kept).
     animation : SkeletalAnimation
-        Metres, Y up. Each BVH joint rotation is the full local rotation (rest included);
-        uniform scales are baked into the translations; non-uniform scales raise ValueError.
+        Metres, Y up. Each BVH joint rotation is the full local rotation (rest included).
+        Node scales (rest or animated) are baked with :func:`bake_scales`: every joint keeps its
+        world position; a non-uniform scale's squash is dropped and said so in the returned note.
     end_sites : mapping of joint name -> ndarray of shape (3,) or (n_sites, 3), optional
         End Site offsets in metres in the joint's frame (:meth:`BvhFile.end_sites`). A leaf joint
         without an entry gets an End Site at offset zero.
@@ -69,6 +132,11 @@ def write_bvh(
         File units per metre (100: centimetres, what most BVH tools expect).
     precision : int
         Decimals printed.
+
+    Returns
+    -------
+    str or None
+        One line saying what BVH could not hold (a non-uniform scale), else None.
     """
     n = skeleton.n_joints
     if animation.n_joints != n:
@@ -88,27 +156,20 @@ def write_bvh(
     for o in orders:
         if len(o) != 3 or set(o) != set("xyz"):
             raise ValueError(f"rotation_order: expected three different letters of 'xyz', got {o!r}")
+    note = None
+    site_scale = np.ones(n)
+    scales = animation.local_scales if animation.local_scales is not None else skeleton.rest_scales
+    if not np.allclose(scales, 1.0, atol=1e-12) or not np.allclose(skeleton.rest_scales, 1.0, atol=1e-12):
+        from ...core.skeleton import global_matrices
+
+        m_rest = global_matrices(skeleton.parents, skeleton.rest_rotations, skeleton.rest_translations,
+                                 skeleton.rest_scales)
+        site_scale = np.abs(np.linalg.det(m_rest[:, :3, :3])) ** (1.0 / 3.0)
+        skeleton, animation, note = bake_scales(skeleton, animation)
     parents = skeleton.parents
     lr = animation.local_rotations
     lt = animation.local_translations.copy()
     rest_t = skeleton.rest_translations.copy()
-    ls = (
-        animation.local_scales
-        if animation.local_scales is not None
-        else np.broadcast_to(skeleton.rest_scales, lt.shape)
-    )
-    site_scale = np.ones(n)
-    if not (np.allclose(ls, 1.0, atol=1e-9) and np.allclose(skeleton.rest_scales, 1.0, atol=1e-9)):
-        gs = _world_scales(parents, np.asarray(ls, dtype=float))
-        rgs = _world_scales(parents, skeleton.rest_scales)
-        if np.any(np.ptp(gs, axis=-1) > 1e-9 * np.abs(gs).max()) or np.any(
-            np.ptp(rgs, axis=-1) > 1e-9 * np.abs(rgs).max()
-        ):
-            raise ValueError("BVH cannot store non-uniform scales: bake them into the skeleton first")
-        child = parents >= 0
-        lt[:, child] *= gs[:, parents[child], :1]
-        rest_t[child] *= rgs[parents[child], :1]
-        site_scale = rgs[:, 0]
     upm = float(units_per_metre)
     lt *= upm
     rest_t *= upm
@@ -180,3 +241,4 @@ def write_bvh(
     row_fmt = " ".join([fmt_num] * values.shape[1])
     text = "\n".join(header) + "\n" + "".join(row_fmt % tuple(r) + "\n" for r in values.tolist())
     write_text_atomic(Path(path), text)
+    return note

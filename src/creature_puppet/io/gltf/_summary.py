@@ -10,7 +10,7 @@ import numpy as np
 from ...core import quat
 from ._animation import _animations
 from ._document import _Document
-from ._scene import _NodeTree
+from ._scene import _NodeTree, _unique_names
 
 
 def gltf_summary(path: str | os.PathLike[str]) -> dict[str, Any]:
@@ -30,7 +30,9 @@ def gltf_summary(path: str | os.PathLike[str]) -> dict[str, Any]:
         ``images`` (MIME types) and ``animations``: a list of ``{"name", "duration_s"`` (key
         range, seconds), ``"n_channels", "n_keys"`` (most keys of a channel),
         ``"loop_rot_err_deg"}`` (largest rotation between the first and the last key of a
-        rotation channel, degrees: 0 for a closed loop).
+        rotation channel, degrees: 0 for a closed loop); ``joints``: the skeleton's joints
+        (skin joints and their ancestors) depth first, each ``{"name", "parent"}`` (the
+        parent's name, None for a root).
 
     Raises
     ------
@@ -81,6 +83,9 @@ def gltf_summary(path: str | os.PathLike[str]) -> dict[str, Any]:
                 "loop_rot_err_deg": loop,
             }
         )
+    order = [i for i in tree.preorder if i in skeleton_nodes]
+    node_names = dict(zip(order, _unique_names(doc, order), strict=True))
+    joint_list = [{"name": node_names[i], "parent": node_names.get(int(tree.parent[i]))} for i in order]
     asset = doc.json.get("asset", {})
     return {
         "file": str(doc.path),
@@ -93,4 +98,5 @@ def gltf_summary(path: str | os.PathLike[str]) -> dict[str, Any]:
         "meshes": meshes,
         "images": images,
         "animations": animations,
+        "joints": joint_list,
     }
