@@ -6,7 +6,7 @@ and exits with status 2.
 What lives here
     :func:`main` and :func:`build_parser`; one module per command group, each with
     ``register(subparsers)`` adding its commands (:mod:`.files` info, convert, features;
-    :mod:`.design` suggest-tags, train, explain-mapping; :mod:`.run` run; :mod:`.inspect_model`
+    :mod:`.init_spec` init; :mod:`.design` suggest-tags, train, explain-mapping; :mod:`.run` run; :mod:`.inspect_model`
     graph, classify; :mod:`.evaluate` classify-eval, eval; :mod:`.bench`; :mod:`.demo`), listed
     in :data:`COMMAND_MODULES`. :mod:`.options` holds the options several commands share.
     Text comes from the library's ``format_*`` functions.
@@ -29,6 +29,7 @@ EXIT_BAD_INPUT = 2
 #: Another command group is one more name here (``creature_puppet.live_cli`` adds live and send).
 COMMAND_MODULES = (
     "creature_puppet.cli.files",
+    "creature_puppet.cli.init_spec",
     "creature_puppet.cli.design",
     "creature_puppet.cli.run",
     "creature_puppet.cli.inspect_model",
