@@ -91,7 +91,7 @@ def format_info(info: dict[str, Any]) -> str:
     duration, channel count and whether the loop closes; its ``joints`` as an indented tree. ``info`` is not modified."""
     info = dict(info)
     anims = info.pop("animations", None)
-    joints = info.pop("joints", None)
+    joints = info.pop("joints") if isinstance(info.get("joints"), list) else None
     lines = []
     for k, v in info.items():
         if isinstance(v, list) and v and isinstance(v[0], dict):
