@@ -19,3 +19,19 @@ def test_every_parameter_is_documented_with_its_default():
             default = f.default
             shown = f'"{default}"' if isinstance(default, str) else str(default)
             assert f"| `{f.name}` | {shown} |" in text or f"| `{f.name}` | `{shown}` |" in text, f.name
+
+
+def test_init_doc_tables_are_what_tag_agreement_gives(data_root):
+    """docs/init.md: each creature's leave-one-out table and its summary row, as measured now."""
+    from creature_puppet.assets import load_character
+    from creature_puppet.config import load_spec
+    from creature_puppet.mapping.tags import format_tag_agreement, tag_agreement
+
+    text = (DOC.parent / "init.md").read_text()
+    examples = DOC.parents[1] / "examples"
+    for name in ["fox", "wolf", "horse", "velociraptor", "robot"]:
+        spec = load_spec(examples / f"{name}.toml")
+        rows = tag_agreement(load_character(spec.character, data_root).skeleton, spec.tags)
+        assert format_tag_agreement(rows) in text, name
+        ok = sum(r.agrees for r in rows)
+        assert f"| {name} | {len(rows)} | {ok} ({100 * ok / len(rows):.0f} %) |" in text, name

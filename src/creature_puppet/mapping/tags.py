@@ -44,6 +44,7 @@ __all__ = [
     "TagAgreement",
     "TagSuggestion",
     "body_parts",
+    "format_tag_agreement",
     "format_tags",
     "group_pattern",
     "joint_groups",
@@ -594,3 +595,15 @@ def tag_agreement(skeleton: Skeleton, tags: dict[str, tuple[str, ...]]) -> list[
         sug = tuple(first[j] for j in js)
         out.append(TagAgreement(pattern, tuple(markers), tuple(js), sug, all(s in markers for s in sug)))
     return out
+
+
+def format_tag_agreement(rows: list[TagAgreement]) -> str:
+    """Rows of :func:`tag_agreement` as a Markdown table (pattern, hand-written markers, the suggested
+    first markers, agrees), with the share that agrees in the last line."""
+    lines = ["| hand-written pattern | its markers | suggested first marker | agrees |", "|---|---|---|---|"]
+    for r in rows:
+        sug = ", ".join(sorted(set(r.suggested)))
+        lines.append(f"| `{r.pattern}` | {', '.join(r.markers)} | {sug} | {'yes' if r.agrees else '**no**'} |")
+    ok = sum(r.agrees for r in rows)
+    lines.append(f"\n{ok} of {len(rows)} groups agree ({100 * ok / max(len(rows), 1):.0f} %).")
+    return "\n".join(lines)
