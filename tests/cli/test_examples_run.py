@@ -143,3 +143,23 @@ def test_blender_imports_the_run_glb_and_bvh_with_every_frame(outputs, name, tmp
     assert sum(a["n_bones"] for a in glb["armatures"]) >= 1
     assert any(a == "puppet" or a.startswith("puppet_") for a in glb["actions"]), glb["actions"]
     assert all(m["armature_modifier"] for m in glb["meshes"] if m["n_vertices"])
+
+
+def test_bvh_joint_names_are_made_safe_and_stay_unique():
+    from creature_puppet.outputs.export import bvh_joint_names
+
+    names, note = bvh_joint_names(("Left Arm", "x{1}", "", "Left_Arm", "ok"))
+    assert all(n and not any(c.isspace() or c in "{}" for c in n) for n in names)
+    assert len(set(names)) == 5 and names[-1] == "ok"
+    assert note.startswith("4 joint names renamed for BVH") and "\n" not in note
+    assert bvh_joint_names(("a", "b")) == (("a", "b"), None)
+
+
+@pytest.mark.parametrize("character", ["quaternius_Wolf", "quaternius_Spider", "RobotExpressive"])
+def test_convert_a_scaled_rig_animation_to_bvh(character, data_root, tmp_path, capsys):
+    out = tmp_path / "a.bvh"
+    code = main(["convert", str(data_root / "characters" / f"{character}.glb"), str(out)])
+    assert code == 0, capsys.readouterr().err
+    b = read_bvh(out)
+    first = next(iter(read_gltf(data_root / "characters" / f"{character}.glb").animations.values()))
+    assert b.n_frames == first.n_frames

@@ -53,9 +53,9 @@ def cmd_convert(args: argparse.Namespace) -> int:
         if not character.animations:
             raise InputError("has no animations", src)
         anim = character.animation(args.animation) if args.animation else next(iter(character.animations.values()))
-        write_bvh(dst, character.skeleton, anim)
+        note = write_bvh(dst, character.skeleton, anim)
         print(f"wrote {dst}: animation {anim.name!r}, {anim.n_frames} frames at {anim.fps:g} fps, "
-              f"{character.skeleton.n_joints} joints")
+              f"{character.skeleton.n_joints} joints" + (f" ({note})" if note else ""))
         return 0
     if s_in not in (".bvh", ".json", ".csv"):
         raise InputError(f"cannot convert {s_in!r} files (expected .bvh, .json, .csv, .glb, .gltf)", src)

@@ -35,13 +35,40 @@ def write_glb_performance(path: str | Path, model, perf: Performance) -> None:
     write_glb(path, Character(name=c.name, skeleton=c.skeleton, meshes=c.meshes, animations=c.animations), animations)
 
 
+def bvh_joint_names(names: tuple[str, ...]) -> tuple[tuple[str, ...], str | None]:
+    """Joint names BVH can hold (no whitespace or braces, not empty, unique), and a one-line note
+    naming what was renamed (None when nothing was)."""
+    import re
+
+    out: list[str] = []
+    changed = []
+    for k, n in enumerate(names):
+        m = re.sub(r"[\s{}]+", "_", n) or f"joint_{k}"
+        while m in out:
+            m += f"_{k}"
+        out.append(m)
+        if m != n:
+            changed.append(f"{n!r} -> {m!r}")
+    note = None
+    if changed:
+        note = f"{len(changed)} joint names renamed for BVH ({', '.join(changed[:3])}{', ...' if len(changed) > 3 else ''})"
+    return tuple(out), note
+
+
 def write_bvh_performance(path: str | Path, model, perf: Performance) -> str | None:
     """The puppeted animation of the creature's skeleton as BVH, node scales baked into the
-    offsets (:func:`creature_puppet.io.bvh.bake_scales`); returns the one-line note of what BVH
-    could not hold, or None."""
+    offsets (:func:`creature_puppet.io.bvh.bake_scales`) and joint names made BVH-safe
+    (:func:`bvh_joint_names`); returns one line saying what BVH could not hold, or None."""
+    from dataclasses import replace
+
     from ..io.bvh import write_bvh
 
-    return write_bvh(path, model.character.skeleton, performance_animation(model, perf))
+    sk = model.character.skeleton
+    names, renamed = bvh_joint_names(sk.names)
+    if renamed:
+        sk = replace(sk, names=names)
+    note = write_bvh(path, sk, performance_animation(model, perf))
+    return "; ".join(n for n in (note, renamed) if n) or None
 
 
 def performance_report(model, perf: Performance) -> dict:
