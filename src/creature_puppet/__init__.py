@@ -10,8 +10,9 @@ What lives here
     :mod:`.features` <- :mod:`.mapping`, :mod:`.classify`, :mod:`.graph` <- :mod:`.runtime` <-
     :mod:`.outputs`, :mod:`.evaluation`, :mod:`.cli` (each package's docstring says what it may
     import; tests/test_layers.py checks it); beside them :mod:`.config` (the puppet spec),
-    :mod:`.model` (the model file), :mod:`.train` (the design phase), :mod:`.bench` and
-    :mod:`.demo` (the embedded demo assets).
+    :mod:`.model` (the model file), :mod:`.train` (the design phase), :mod:`.draft` (a first
+    spec drafted from a character file: ``init``), :mod:`.bench` and :mod:`.demo` (the embedded
+    demo assets).
 
 What it may import
     The core data types below are re-exported on first use, so ``import creature_puppet`` (and

@@ -138,6 +138,23 @@ def test_train_info_explain_and_suggest(capsys, tmp_path, data_root):
     assert code == 0 and out.count(" = [") >= 20
 
 
+@pytest.mark.parametrize("tags", ["", "[tags]\n"])
+def test_suggest_tags_takes_a_spec_without_or_with_empty_tags(capsys, tmp_path, data_root, tags):
+    """The issue: "tags: missing" and "needs at least one joint pattern" stopped the command meant to fill them."""
+    spec = tmp_path / "new.toml"
+    spec.write_text('[character]\nfile = "characters/quaternius_Horse.glb"\n[[cyclic]]\nname = "walk"\n'
+                    'animation = "Walk"\nperformer = "human/bandai/dataset-2_walk_normal_001.bvh"\n' + tags)
+    out_file = tmp_path / "tags.toml"
+    code, out, err = run(capsys, "suggest-tags", spec, "--data-root", data_root, "-o", out_file)
+    assert code == 0, err
+    import tomllib
+
+    table = tomllib.loads(out_file.read_text())["tags"]
+    assert table["Head"] == ["head", "neck"] and table["Tail*"][0] == "torso"
+    assert table["FrontLowerLeg.L"] == ["l_hand", "l_elbow"] and table["BackLowerLeg.R"] == ["r_foot", "r_knee"]
+    assert "confidence" in out_file.read_text()
+
+
 @pytest.mark.parametrize(
     "content, suffix, message",
     [

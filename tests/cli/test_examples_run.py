@@ -3,8 +3,8 @@
 .glb's joint positions, and the .glb passes the Khronos validator and imports in Blender.
 
 The wolf (a 100x armature scale and float-noise scales on every bone: the BVH writer used to stop
-with "BVH cannot store non-uniform scales") and the spider (the spec `init` wrote) run in `make
-test`; the other rigs are marked slow (`make test-all`)."""
+with "BVH cannot store non-uniform scales") runs in `make test` (the spider runs from `init` on in
+tests/test_draft.py); the other rigs are marked slow (`make test-all`)."""
 
 from __future__ import annotations
 
@@ -25,7 +25,7 @@ REPO = Path(__file__).resolve().parents[2]
 EXAMPLES = REPO / "examples"
 TOOLS = REPO / "tools"
 SPECS = sorted(p.stem for p in EXAMPLES.glob("*.toml"))
-CHEAP = {"wolf", "spider"}
+CHEAP = {"wolf"}  # the spider runs end to end, from init, in tests/test_draft.py
 #: a walk in none of the specs (they name dataset-2_walk_normal_001)
 HELD_OUT_WALK = "human/bandai/dataset-2_walk_normal_002.bvh"
 PARAMS = [pytest.param(s, marks=() if s in CHEAP else pytest.mark.slow) for s in SPECS]
