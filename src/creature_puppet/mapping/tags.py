@@ -320,6 +320,8 @@ def _structure(sk: Skeleton) -> tuple[list[str | None], np.ndarray, list[str], d
                 part[j] = "neck"
         if len(path) - 1 <= chest:  # no neck or head past the chest: the tip is the head
             part[path[-1]] = "head"
+        elif len(path) - chest - 2 >= 3:  # a long neck: its first joint is the chest end of the spine
+            part[path[chest + 1]] = "spine"
         on_path = set(path)
         # other midline subtrees and lateral appendages: tails trail back, the rest follows where they attach
         for j in list(midline) + [a for s0 in appendages for a in sub[s0]]:
