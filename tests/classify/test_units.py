@@ -18,42 +18,90 @@ def walk(data_root):
     return read_performer(data_root / WALK, fps=30.0)
 
 
+BODIES = ("legs", "whole")
+
+
 def test_layout_is_declared():
-    spec = UnitFeatureSpec()
+    spec = UnitFeatureSpec(body="whole")
     assert spec.block_widths == (10 * 42, 9 * 42, 8 * 42) and spec.n_features == 1134
     assert len(set(spec.names)) == spec.n_features
     assert spec.names[0] == "pos[0].head.x" and "acc[7].r_foot.z" in spec.names
     assert "r_hip" not in spec.markers and "torso" in spec.markers  # hips root: r_hip mirrors l_hip
-    assert "torso" not in UnitFeatureSpec(root="torso").markers
-    assert UnitFeatureSpec(unit_frames=6).n_features == 42 * (6 + 5 + 4)
+    assert "torso" not in UnitFeatureSpec(root="torso", body="whole").markers
+    assert UnitFeatureSpec(unit_frames=6, body="whole").n_features == 42 * (6 + 5 + 4)
     with pytest.raises(ValueError, match="root"):
         UnitFeatureSpec(root="pelvis")
     with pytest.raises(ValueError, match="unit_frames"):
         UnitFeatureSpec(unit_frames=2)
 
 
-def test_every_window_and_strided_units(walk):
-    X = unit_features(walk.positions, walk.fps, height_m=walk.standing_height())
-    assert X.shape == (walk.n_frames - 9, 1134) and np.all(np.isfinite(X))
-    Xs = unit_features(walk.positions, walk.fps, height_m=walk.standing_height(), stride=10)
+def test_legs_layout_is_the_default_and_is_declared():
+    spec = UnitFeatureSpec()
+    assert spec.body == "legs" and spec.markers == ("l_hip", "l_knee", "l_foot", "r_knee", "r_foot")
+    assert spec.block_widths == (10 * 15, 9 * 15, 8 * 15, 11) and spec.n_features == 416
+    assert len(set(spec.names)) == spec.n_features and spec.names[-1] == "bounce.mean"
+    assert UnitFeatureSpec(unit_frames=6).n_features == 15 * (6 + 5 + 4) + 7
+    with pytest.raises(ValueError, match="body"):
+        UnitFeatureSpec(body="arms")
+    with pytest.raises(ValueError, match="root"):
+        UnitFeatureSpec(root="torso")  # the legs layout is relative to the hips
+
+
+def test_legs_layout_ignores_the_arms_head_and_torso(walk, data_root):
+    # a walk with the elbows, hands, head, neck and torso of a wave: the same legs features
+    wave = read_performer(data_root / "human/bandai/dataset-2_wave-both-hands_normal_001.bvh", fps=30.0)
+    n = min(walk.n_frames, wave.n_frames)
+    p = walk.positions[:n].copy()
+    upper = [PERFORMER_INDEX[m] for m in ("head", "neck", "torso", "l_elbow", "l_hand", "r_elbow", "r_hand",
+                                          "l_shoulder", "r_shoulder")]
+    p[:, upper] = wave.positions[:n, upper] - wave.positions[:n, [PERFORMER_INDEX["l_hip"]]] + p[:, [PERFORMER_INDEX["l_hip"]]]
+    h = walk.standing_height()
+    legs = UnitFeatureSpec()
+    assert np.array_equal(unit_features(p, 30.0, height_m=h, spec=legs), unit_features(walk.positions[:n], 30.0, height_m=h, spec=legs))
+    whole = UnitFeatureSpec(body="whole")
+    assert not np.allclose(unit_features(p, 30.0, height_m=h, spec=whole), unit_features(walk.positions[:n], 30.0, height_m=h, spec=whole))
+
+
+def test_pelvis_bounce_is_in_the_legs_features(walk):
+    # the pelvis raised over the feet (a grounded walk vs a bouncy one) changes only the bounce block
+    p = walk.positions[:10].copy()
+    lift = 0.05 * np.sin(np.linspace(0, np.pi, 10))
+    q = p.copy()
+    q[:, :, 1] += lift[:, None]
+    feet = [PERFORMER_INDEX["l_foot"], PERFORMER_INDEX["r_foot"], PERFORMER_INDEX["l_knee"], PERFORMER_INDEX["r_knee"]]
+    q[:, feet, 1] -= lift[:, None]  # the legs stay where they were, the pelvis rises
+    spec = UnitFeatureSpec()
+    a, b = window_features(p, 30.0, height_m=1.4, spec=spec), window_features(q, 30.0, height_m=1.4, spec=spec)
+    bounce = np.array([n.startswith("bounce") for n in spec.names])
+    assert not np.allclose(a[bounce], b[bounce], atol=1e-3)
+
+
+@pytest.mark.parametrize("body", BODIES)
+def test_every_window_and_strided_units(walk, body):
+    spec = UnitFeatureSpec(body=body)
+    X = unit_features(walk.positions, walk.fps, height_m=walk.standing_height(), spec=spec)
+    assert X.shape == (walk.n_frames - 9, spec.n_features) and np.all(np.isfinite(X))
+    Xs = unit_features(walk.positions, walk.fps, height_m=walk.standing_height(), stride=10, spec=spec)
     starts = unit_starts(walk.n_frames, unit_frames=10, stride=10)
     assert Xs.shape[0] == walk.n_frames // 10 == starts.size
     assert np.array_equal(Xs, X[starts])
-    assert unit_features(walk.positions[:9], walk.fps, height_m=1.3).shape == (0, 1134)
+    assert unit_features(walk.positions[:9], walk.fps, height_m=1.3, spec=spec).shape == (0, spec.n_features)
     with pytest.raises(ValueError, match="positions"):
         unit_features(walk.positions[:, :14], walk.fps, height_m=1.3)
 
 
-def test_window_features_equal_the_batch_and_read_a_ring_buffer(walk):
+@pytest.mark.parametrize("body", BODIES)
+def test_window_features_equal_the_batch_and_read_a_ring_buffer(walk, body):
+    spec = UnitFeatureSpec(body=body)
     h = walk.standing_height()
-    X = unit_features(walk.positions, walk.fps, height_m=h)
+    X = unit_features(walk.positions, walk.fps, height_m=h, spec=spec)
     for start in (0, 37, 150):
         w = walk.positions[start : start + 10]
-        assert np.allclose(window_features(w, 30.0, height_m=h), X[start], atol=1e-12)
+        assert np.allclose(window_features(w, 30.0, height_m=h, spec=spec), X[start], atol=1e-12)
         ring = np.roll(w, 4, axis=0)  # written in place: the oldest frame now sits at index 4
-        assert np.allclose(window_features(ring, 30.0, height_m=h, oldest=4), X[start], atol=1e-12)
+        assert np.allclose(window_features(ring, 30.0, height_m=h, oldest=4, spec=spec), X[start], atol=1e-12)
     with pytest.raises(ValueError, match="fps"):
-        window_features(walk.positions[:10], 60.0, height_m=h)
+        window_features(walk.positions[:10], 60.0, height_m=h, spec=spec)
 
 
 def test_sixty_hz_input_is_resampled_first(data_root):
@@ -65,38 +113,46 @@ def test_sixty_hz_input_is_resampled_first(data_root):
     assert np.allclose(a, b, atol=1e-12)
 
 
-def test_invariant_to_heading_and_stage_position(walk):
+@pytest.mark.parametrize("body", BODIES)
+def test_invariant_to_heading_and_stage_position(walk, body):
+    spec = UnitFeatureSpec(body=body)
     p = walk.positions
     h = walk.standing_height()
-    base = unit_features(p, walk.fps, height_m=h)
+    base = unit_features(p, walk.fps, height_m=h, spec=spec)
     for yaw in (np.pi / 2, np.pi, -2.3):  # e.g. walking away from the camera instead of toward it
         turned = quat.rotate(quat.from_yaw(np.array(yaw)), p) + np.array([4.0, 0.0, -7.0])
-        assert np.allclose(unit_features(turned, walk.fps, height_m=h), base, atol=1e-9)
+        assert np.allclose(unit_features(turned, walk.fps, height_m=h, spec=spec), base, atol=1e-9)
 
 
-def test_invariant_to_performer_size(walk):
+@pytest.mark.parametrize("body", BODIES)
+def test_invariant_to_performer_size(walk, body):
+    spec = UnitFeatureSpec(body=body)
     p = walk.positions
     h = walk.standing_height()
-    base = unit_features(p, walk.fps, height_m=h)
+    base = unit_features(p, walk.fps, height_m=h, spec=spec)
     for k in (0.7, 1.35):
         scaled = walk.scaled(k)
         assert np.isclose(scaled.standing_height(), k * h)
-        assert np.allclose(unit_features(scaled.positions, walk.fps, height_m=scaled.standing_height()), base, atol=1e-9)
+        assert np.allclose(unit_features(scaled.positions, walk.fps, height_m=scaled.standing_height(), spec=spec), base, atol=1e-9)
 
 
-def test_torso_relative_means_in_place_equals_travelling(walk):
+@pytest.mark.parametrize("body", BODIES)
+def test_torso_relative_means_in_place_equals_travelling(walk, body):
+    spec = UnitFeatureSpec(body=body)
     # take the travel out: the torso held over the origin on the floor plane
     p = walk.positions.copy()
     torso = p[:, PERFORMER_INDEX["torso"]] * np.array([1.0, 0.0, 1.0])
     in_place = p - torso[:, None, :]
     h = walk.standing_height()
-    assert np.allclose(unit_features(in_place, walk.fps, height_m=h), unit_features(p, walk.fps, height_m=h), atol=1e-9)
+    assert np.allclose(unit_features(in_place, walk.fps, height_m=h, spec=spec), unit_features(p, walk.fps, height_m=h, spec=spec), atol=1e-9)
 
 
-def test_in_unit_turning_stays_visible(walk):
+@pytest.mark.parametrize("body", BODIES)
+def test_in_unit_turning_stays_visible(walk, body):
+    spec = UnitFeatureSpec(body=body)
     # a turn inside the unit changes the features; one heading per unit, not per frame
     p = walk.positions[:10]
     h = walk.standing_height()
     yaw = np.linspace(0.0, 0.8, 10)
     turning = quat.rotate(quat.from_yaw(yaw)[:, None, :], p)
-    assert not np.allclose(window_features(turning, 30.0, height_m=h), window_features(p, 30.0, height_m=h), atol=1e-3)
+    assert not np.allclose(window_features(turning, 30.0, height_m=h, spec=spec), window_features(p, 30.0, height_m=h, spec=spec), atol=1e-3)

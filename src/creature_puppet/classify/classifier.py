@@ -484,16 +484,17 @@ class MotionClassifier(ClassifierMixin, BaseEstimator):
                     params[key] = tuple(params[key])
             for key in ("C", "gamma_factor"):
                 params[key] = tuple(params[key])
-            if "features" in meta:
-                features = UnitFeatureSpec(**meta["features"])
+            if "features" in meta:  # models before the "legs" layout have no "body": whole body
+                features = UnitFeatureSpec(**{"body": "whole", **meta["features"]})
             else:  # the first layout (before "features"): torso root, unweighted markers
                 features = UnitFeatureSpec(unit_frames=int(params.get("unit_frames", 10)),
-                                           fps=float(params.get("fps", 30.0)), root="torso", upper_body_weight=1.0)
+                                           fps=float(params.get("fps", 30.0)), root="torso", upper_body_weight=1.0,
+                                           body="whole")
                 params["features"] = features.to_dict()
             for key in ("unit_frames", "fps"):
                 params.pop(key, None)
             if params.get("features") is not None:
-                params["features"] = UnitFeatureSpec(**params["features"])
+                params["features"] = UnitFeatureSpec(**{"body": "whole", **params["features"]})
             clf = cls(**params)
             clf.features_ = features
             clf.classes_ = np.asarray(arrays[prefix + "classes"]) if prefix + "classes" in arrays else np.array(meta["classes"])

@@ -53,6 +53,7 @@ from .training import (
     TrainingSet,
     _unique_motions,
     build_training_set,
+    default_classifier,
     design_classifier,
     design_training_set,
     spec_features,
@@ -287,7 +288,7 @@ def leave_one_clip_out(
     background = _unique_motions(list(design.non_cyclic) + (list(design.performer_range) if use_range_clips else []))
     motions += background
     labels += [NON_CYCLIC] * len(background)
-    base = classifier or MotionClassifier(blocks=spec.block_widths)
+    base = classifier or default_classifier(spec)
     base = base.set_params(features=spec)
     out = []
     classes = sorted(set(labels))
@@ -638,7 +639,7 @@ def _leave_groups_out(
     donor_group = np.where(ts.donor >= 0, clip_group[np.maximum(ts.donor, 0)], "")
     t_build = time.perf_counter() - t0
 
-    base = classifier or MotionClassifier(blocks=spec.block_widths)
+    base = classifier or default_classifier(spec)
     base = base.set_params(features=spec)
     tuning: dict[str, Any] = {"tune": tune}
     if tune == "design":  # the design's cross-validation, on the spec's training set

@@ -63,6 +63,9 @@ from ..io.assets import DesignData
 from .classifier import NON_CYCLIC, MotionClassifier
 from .units import UnitFeatureSpec, _unit_block_features
 
+#: C and gamma_factor of the ``"legs"`` layout's classifier, fixed (see :func:`default_classifier`).
+LEGS_C = 10.0
+LEGS_GAMMA_FACTOR = 1.0
 #: The noise kinds of the background class (see the module docstring).
 NOISE_KINDS = ("freeze", "scramble", "offset")
 _LEGS = np.array([PERFORMER_INDEX[m] for m in ("l_hip", "l_knee", "l_foot", "r_hip", "r_knee", "r_foot")])
@@ -421,6 +424,24 @@ def spec_features(params: Parameters, features: UnitFeatureSpec | None = None) -
     return replace(base, unit_frames=params.unit_frames, fps=params.fps)
 
 
+def default_classifier(features: UnitFeatureSpec) -> MotionClassifier:
+    """The design's unfitted classifier for a feature layout: block-wise standardisation over
+    its blocks; for ``"whole"`` the default grid of ``C`` and ``gamma_factor`` chosen by the
+    design's cross-validation, for ``"legs"`` ``C = LEGS_C`` and ``gamma_factor =
+    LEGS_GAMMA_FACTOR`` (its cross-validation still runs, for the probability calibration).
+
+    The design's folds hold out segments of the designer's own clips and cannot tell which
+    kernel generalises to other performers: on the ``"legs"`` layout they pick ``gamma_factor``
+    0.25 (leave one subject out on the Fox spec: Bandai dataset-1 0.935 / 0.967, dataset-2 0.941 /
+    1.000, cyclic / non-cyclic units). The fixed values were chosen on the validation folds
+    dataset-2 and CMU (C 10, gamma_factor 1: 0.984 / 1.000 and 0.964; gamma_factor 4: 0.980 /
+    1.000 and 0.964; 0.25 with C 100: 0.952 and 1.000; C 1: 0.966 and 0.945), dataset-1 being the
+    test (0.964 / 0.982)."""
+    if features.body == "legs":
+        return MotionClassifier(blocks=features.block_widths, C=LEGS_C, gamma_factor=LEGS_GAMMA_FACTOR)
+    return MotionClassifier(blocks=features.block_widths)
+
+
 def design_training_set(design: DesignData, params: Parameters | None = None, *, use_range_clips: bool = True,
                         features: UnitFeatureSpec | None = None, **kwargs: Any) -> TrainingSet:
     """The training set of a loaded spec: its cyclic clips labelled with their motion names, its
@@ -448,7 +469,7 @@ def design_classifier(
     design : the loaded spec (:func:`creature_puppet.io.assets.load_design_data`).
     params : default: the spec's parameters (``fps``, ``unit_frames``).
     classifier : an unfitted :class:`MotionClassifier` with other hyperparameters (default:
-        block-wise standardisation over the ``pos``/``vel``/``acc`` blocks, the default grid);
+        :func:`default_classifier`);
         its ``features`` are set to the ones used here.
     features : the unit-feature layout (default ``UnitFeatureSpec()``; ``unit_frames`` and
         ``fps`` always come from ``params``).
@@ -467,7 +488,7 @@ def design_classifier(
     ts = design_training_set(design, params, use_range_clips=use_range_clips, features=spec, **training_kwargs)
     t_build = time.perf_counter() - t0
     if classifier is None:
-        classifier = MotionClassifier(blocks=spec.block_widths)
+        classifier = default_classifier(spec)
     classifier = classifier.set_params(features=spec)
     classifier.fit(ts.X, ts.y, groups=ts.groups)
     cv = classifier.cv_results_

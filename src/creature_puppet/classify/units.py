@@ -1,7 +1,22 @@
-"""Motion-unit features of the motion classifier (SPEC section 2, thesis 5.1).
+"""Motion-unit features of the motion classifier (SPEC section 2, thesis 5.1; section 5).
 
-A motion unit is ``L = unit_frames`` consecutive frames at the internal rate. Its feature vector
-concatenates, for 14 of the 15 markers:
+A motion unit is ``L = unit_frames`` consecutive frames at the internal rate. Two layouts
+(``UnitFeatureSpec.body``):
+
+* ``"legs"`` (the default): locomotion is what the legs and the pelvis do (SPEC section 5), so
+  the arms, head and torso are free to gesture while the creature keeps its gait. Per frame, the
+  hips, knees and feet relative to the hip midpoint (5 markers: ``l_hip``, ``l_knee``,
+  ``l_foot``, ``r_knee``, ``r_foot``; ``r_hip`` mirrors ``l_hip``), in the facing of the hips
+  alone (the shoulders turn with a gesture); their velocity and acceleration; and the pelvis
+  bounce: the height of the hip midpoint over the lower foot, about its unit mean (``L``
+  columns), and that mean (1 column, weighted ``BOUNCE_MEAN_WEIGHT * sqrt(L)``). 416 columns at
+  L = 10. Measured on the Fox spec, leave one subject out (six groups, cyclic / non-cyclic
+  units): 0.973 / 0.987 against 0.921 / 0.998 for ``"whole"``; walks with the arms of real
+  gestures transplanted 0.983 walk against 0.602; the standing gesture clips stay non_cyclic
+  (1.000). What keeps the stepping legs of a gesture out of the walk class is the design's
+  background class (noisy copies with the legs frozen or the frames scrambled, and the real
+  non-cyclic clips), not the legs alone.
+* ``"whole"``: the first design, over 14 of the 15 markers:
 
 ==========  ========================  ================================================
 block       shape                     meaning
@@ -12,7 +27,10 @@ block       shape                     meaning
 ``acc``     (L - 2, 14, 3)            its acceleration x ``TIME_SCALE_S ** 2``, metres
 ==========  ========================  ================================================
 
-flattened frame-major (frame, marker, axis): 1,134 columns at L = 10.
+flattened frame-major (frame, marker, axis): 1,134 columns at L = 10. (The ``"legs"``
+layout has the same ``pos``/``vel``/``acc`` blocks over its 5 markers, then ``bounce``.)
+
+The rest of this section describes both layouts unless it says otherwise.
 
 * **Root-relative.** Velocity and acceleration are those of the root-relative positions, so
   walking in place and walking across the room give the same features. The root is the midpoint
@@ -53,6 +71,12 @@ from ..features.pose import TIME_SCALE_S, reference_scale
 
 #: The choices of the root point.
 ROOTS = ("hips", "torso")
+#: The body layouts (see the module docstring).
+BODIES = ("legs", "whole")
+#: Markers of the ``"legs"`` layout, relative to the hip midpoint.
+LEG_MARKERS: tuple[str, ...] = ("l_hip", "l_knee", "l_foot", "r_knee", "r_foot")
+#: Weight of the unit-mean pelvis height (times sqrt(L)) in the ``bounce`` block.
+BOUNCE_MEAN_WEIGHT = 0.3
 #: Markers whose weight is ``upper_body_weight``.
 UPPER_BODY: tuple[str, ...] = ("head", "neck", "l_shoulder", "l_elbow", "l_hand", "r_shoulder", "r_elbow", "r_hand")
 _SIDE = (PERFORMER_INDEX["l_hip"], PERFORMER_INDEX["r_hip"], PERFORMER_INDEX["l_shoulder"], PERFORMER_INDEX["r_shoulder"])
@@ -66,14 +90,17 @@ class UnitFeatureSpec:
     ----------
     unit_frames : int — L, frames in a unit (at least 3, for an acceleration).
     fps : float — the internal rate the unit's frames are at, Hz.
-    root : str — ``"hips"`` (midpoint of the hip joints) or ``"torso"``.
-    upper_body_weight : float — weight of the ``UPPER_BODY`` markers (legs and root: 1).
+    root : str — ``"hips"`` (midpoint of the hip joints) or ``"torso"`` (``"whole"`` only).
+    upper_body_weight : float — weight of the ``UPPER_BODY`` markers (legs and root: 1;
+        ``"whole"`` only).
+    body : str — ``"legs"`` (legs and pelvis) or ``"whole"`` (14 markers); see the module docstring.
     """
 
     unit_frames: int = 10
     fps: float = DEFAULT_FPS
     root: str = "hips"
     upper_body_weight: float = 0.5
+    body: str = "legs"
 
     def __post_init__(self) -> None:
         if not (isinstance(self.unit_frames, (int, np.integer)) and self.unit_frames >= 3):
@@ -84,6 +111,10 @@ class UnitFeatureSpec:
             raise ValueError(f"root: expected one of {ROOTS}, got {self.root!r}")
         if not self.upper_body_weight > 0:
             raise ValueError(f"upper_body_weight: must be positive, got {self.upper_body_weight!r}")
+        if self.body not in BODIES:
+            raise ValueError(f"body: expected one of {BODIES}, got {self.body!r}")
+        if self.body == "legs" and self.root != "hips":
+            raise ValueError(f"root: the legs layout is relative to the hips, got {self.root!r}")
 
     def to_dict(self) -> dict:
         """Plain data (for the model file's JSON)."""
@@ -91,13 +122,15 @@ class UnitFeatureSpec:
 
     @cached_property
     def markers(self) -> tuple[str, ...]:
-        """The 14 markers of each frame, in column order."""
+        """The markers of each frame, in column order (14 for ``"whole"``, 5 for ``"legs"``)."""
+        if self.body == "legs":
+            return LEG_MARKERS
         drop = "r_hip" if self.root == "hips" else "torso"
         return tuple(m for m in PERFORMER_JOINTS if m != drop)
 
     @property
     def n_markers(self) -> int:
-        """Markers per frame (14)."""
+        """Markers per frame (14 or 5)."""
         return len(self.markers)
 
     @cached_property
@@ -108,14 +141,18 @@ class UnitFeatureSpec:
     @cached_property
     def marker_weights(self) -> np.ndarray:
         """Weight of each marker, shape (14,)."""
+        if self.body == "legs":
+            return np.ones(self.n_markers)
         return np.array([self.upper_body_weight if m in UPPER_BODY else 1.0 for m in self.markers])
 
     @cached_property
     def blocks(self) -> list[tuple[str, int]]:
-        """(name, width) of the ``pos``, ``vel`` and ``acc`` blocks, in column order."""
+        """(name, width) of the ``pos``, ``vel``, ``acc`` (and, for ``"legs"``, ``bounce``)
+        blocks, in column order."""
         w = 3 * self.n_markers
         L = self.unit_frames
-        return [("pos", L * w), ("vel", (L - 1) * w), ("acc", (L - 2) * w)]
+        out = [("pos", L * w), ("vel", (L - 1) * w), ("acc", (L - 2) * w)]
+        return out + [("bounce", L + 1)] if self.body == "legs" else out
 
     @property
     def block_widths(self) -> tuple[int, ...]:
@@ -124,7 +161,7 @@ class UnitFeatureSpec:
 
     @property
     def n_features(self) -> int:
-        """Total number of columns (1,134 at L = 10)."""
+        """Total number of columns (1,134 for ``"whole"``, 416 for ``"legs"`` at L = 10)."""
         return sum(self.block_widths)
 
     @cached_property
@@ -132,6 +169,9 @@ class UnitFeatureSpec:
         """A stable name per column, e.g. ``pos[3].l_hand.y``, ``vel[0].r_foot.z``."""
         out = []
         for block, _ in self.blocks:
+            if block == "bounce":
+                out += [f"bounce[{t}]" for t in range(self.unit_frames)] + ["bounce.mean"]
+                continue
             n = {"pos": self.unit_frames, "vel": self.unit_frames - 1, "acc": self.unit_frames - 2}[block]
             out += [f"{block}[{t}].{m}.{a}" for t in range(n) for m in self.markers for a in "xyz"]
         assert len(out) == self.n_features
@@ -149,6 +189,8 @@ def _unit_block_features(windows: np.ndarray, fps: float, scale: float, spec: Un
     """Features of windows (n_units, L, 15, 3) -> (n_units, n_features); the core of both
     :func:`unit_features` and :func:`window_features`."""
     n = windows.shape[0]
+    if spec.body == "legs":
+        return _leg_block_features(windows, fps, scale, spec)
     if spec.root == "hips":
         root = 0.5 * (windows[:, :, _SIDE[0]] + windows[:, :, _SIDE[1]])[:, :, None]
     else:
@@ -173,6 +215,32 @@ def _unit_block_features(windows: np.ndarray, fps: float, scale: float, spec: Un
     vel = np.diff(local, axis=1) * (fps * TIME_SCALE_S)
     acc = np.diff(vel, axis=1) * (fps * TIME_SCALE_S)
     return np.concatenate([local.reshape(n, -1), vel.reshape(n, -1), acc.reshape(n, -1)], axis=1)
+
+
+def _leg_block_features(windows: np.ndarray, fps: float, scale: float, spec: UnitFeatureSpec) -> np.ndarray:
+    """The ``"legs"`` layout of windows (n_units, L, 15, 3) -> (n_units, n_features)."""
+    n, L = windows.shape[:2]
+    i_lh, i_rh = _SIDE[0], _SIDE[1]
+    pelvis = 0.5 * (windows[:, :, i_lh] + windows[:, :, i_rh])  # (n, L, 3)
+    rel = (windows[:, :, spec.marker_index] - pelvis[:, :, None]) * scale  # (n, L, 5, 3)
+    side = (windows[:, :, i_rh] - windows[:, :, i_lh]).sum(axis=1)  # the hips' facing only
+    fx, fz = side[:, 2], -side[:, 0]
+    norm = np.hypot(fx, fz)
+    ok = norm > 1e-12
+    c = np.where(ok, fz / np.where(ok, norm, 1.0), 1.0)[:, None, None]
+    s = np.where(ok, fx / np.where(ok, norm, 1.0), 0.0)[:, None, None]
+    x, z = rel[..., 0], rel[..., 2]
+    local = np.empty_like(rel)
+    local[..., 0] = c * x - s * z
+    local[..., 1] = rel[..., 1]
+    local[..., 2] = s * x + c * z
+    vel = np.diff(local, axis=1) * (fps * TIME_SCALE_S)
+    acc = np.diff(vel, axis=1) * (fps * TIME_SCALE_S)
+    feet = PERFORMER_INDEX["l_foot"], PERFORMER_INDEX["r_foot"]
+    h = (pelvis[:, :, 1] - np.minimum(windows[:, :, feet[0], 1], windows[:, :, feet[1], 1])) * scale  # (n, L)
+    h_mean = h.mean(axis=1, keepdims=True)
+    bounce = np.concatenate([h - h_mean, (BOUNCE_MEAN_WEIGHT * np.sqrt(L)) * h_mean], axis=1)
+    return np.concatenate([local.reshape(n, -1), vel.reshape(n, -1), acc.reshape(n, -1), bounce], axis=1)
 
 
 def unit_features(
