@@ -1,0 +1,189 @@
+"""Temporal smoothing of the sliding classifier's decisions (SPEC section 5, "latency and stability").
+
+The classifier labels the last L frames every ``hop`` ticks; consecutive windows share most of
+their frames, and a single ambiguous window would flip the creature's gait. :class:`ClassSmoother`
+turns the stream of class probabilities into a steady label with one of:
+
+``"filter"`` (default)
+    a forward (HMM) filter over the classes: the belief is carried from one decision to the next
+    through a sticky transition (the performer stays in a motion with probability ``stay`` per
+    tick, ``stay ** hop`` per decision, and otherwise moves to any other class), then multiplied
+    by the classifier's probabilities raised to ``evidence`` (< 1: consecutive windows overlap and
+    are not independent evidence) and renormalised. The belief is floored at ``floor`` per class
+    so that a long motion never makes the next one unreachable.
+``"ema"``
+    an exponential moving average of the probabilities with weight ``alpha`` per decision.
+``"none"``
+    the classifier's probabilities as they are.
+
+then, for every method, a minimum dwell: a new label is reported only once it has been the most
+probable for ``min_dwell`` consecutive decisions (1: at once).
+
+All state is a few arrays of n_classes; one :meth:`ClassSmoother.update` costs a few microseconds.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+#: The smoothing methods (see the module docstring).
+SMOOTHING_METHODS = ("filter", "ema", "none")
+
+
+@dataclass(frozen=True)
+class SmoothingConfig:
+    """How the sliding recogniser smooths its decisions.
+
+    Attributes
+    ----------
+    hop : int — ticks between two classifications (1: every tick).
+    method : str — ``"filter"``, ``"ema"`` or ``"none"``.
+    stay : float — ``"filter"``: probability per tick of staying in the same class, in (0, 1).
+    evidence : float — ``"filter"``: exponent of the classifier's probabilities, in (0, 1].
+    floor : float — ``"filter"``: lowest belief of any class, in [0, 1 / n_classes).
+    alpha : float — ``"ema"``: weight of the newest probabilities, in (0, 1].
+    min_dwell : int — decisions a new label must lead before it is reported (>= 1).
+    cyclic_switch : float — ``"filter"``: weight, against a change to the background class, of
+        a direct change from one cyclic class to another (1: every change alike; < 1: a walk
+        turns into a run less readily than it stops). Needs the smoother's ``background``.
+    """
+
+    hop: int = 3
+    method: str = "filter"
+    stay: float = 0.9
+    evidence: float = 0.5
+    floor: float = 1e-3
+    alpha: float = 0.5
+    min_dwell: int = 1
+    cyclic_switch: float = 0.05
+
+    def __post_init__(self) -> None:
+        if not (isinstance(self.hop, (int, np.integer)) and self.hop >= 1):
+            raise ValueError(f"hop: expected an integer >= 1, got {self.hop!r}")
+        if self.method not in SMOOTHING_METHODS:
+            raise ValueError(f"method: expected one of {SMOOTHING_METHODS}, got {self.method!r}")
+        if not 0.0 < self.stay < 1.0:
+            raise ValueError(f"stay: expected a probability in (0, 1), got {self.stay!r}")
+        if not 0.0 < self.evidence <= 1.0:
+            raise ValueError(f"evidence: expected a number in (0, 1], got {self.evidence!r}")
+        if not 0.0 <= self.floor < 0.5:
+            raise ValueError(f"floor: expected a number in [0, 0.5), got {self.floor!r}")
+        if not 0.0 < self.alpha <= 1.0:
+            raise ValueError(f"alpha: expected a number in (0, 1], got {self.alpha!r}")
+        if not (isinstance(self.min_dwell, (int, np.integer)) and self.min_dwell >= 1):
+            raise ValueError(f"min_dwell: expected an integer >= 1, got {self.min_dwell!r}")
+        if not self.cyclic_switch > 0:
+            raise ValueError(f"cyclic_switch: must be positive, got {self.cyclic_switch!r}")
+
+    def to_dict(self) -> dict:
+        """Plain data (for the model file's JSON)."""
+        return asdict(self)
+
+
+class ClassSmoother:
+    """The smoothing state of one stream of decisions.
+
+    Parameters
+    ----------
+    n_classes : int — classes (columns of the probabilities).
+    config : SmoothingConfig
+    background : int or None — index of the background class (``non_cyclic``), for
+        ``config.cyclic_switch``.
+
+    Attributes
+    ----------
+    belief : ndarray of shape (n_classes,) — the smoothed probabilities after the last update.
+    label : int — the reported class index (-1 before the first update).
+    """
+
+    def __init__(self, n_classes: int, config: SmoothingConfig | None = None, background: int | None = None):
+        if n_classes < 2:
+            raise ValueError(f"n_classes: expected at least 2, got {n_classes}")
+        self.n_classes = int(n_classes)
+        self.config = config or SmoothingConfig()
+        c = self.config
+        if c.floor * self.n_classes >= 1.0:
+            raise ValueError(f"floor: {c.floor} x {self.n_classes} classes must stay below 1")
+        stay = c.stay ** c.hop  # per decision
+        # leaving a class: to each other class alike, or, with a background class, a direct
+        # change between two cyclic classes weighted cyclic_switch against stopping
+        w = np.ones((self.n_classes, self.n_classes))
+        if background is not None and c.cyclic_switch != 1.0:
+            cyc = np.array([k != background for k in range(self.n_classes)])
+            w[np.ix_(cyc, cyc)] = c.cyclic_switch
+        np.fill_diagonal(w, 0.0)
+        self._T = (1.0 - stay) * w / w.sum(axis=1, keepdims=True)
+        np.fill_diagonal(self._T, stay)
+        self.belief = np.full(self.n_classes, 1.0 / self.n_classes)
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the past: uniform belief, no label."""
+        self.belief[:] = 1.0 / self.n_classes
+        self.label = -1
+        self._candidate = -1
+        self._count = 0
+        self._first = True
+
+    def update(self, proba: np.ndarray) -> tuple[int, np.ndarray]:
+        """Take one decision's class probabilities, shape (n_classes,); return the reported class
+        index and the smoothed probabilities (a view of :attr:`belief`, overwritten next call)."""
+        p = np.asarray(proba, dtype=float)
+        c = self.config
+        b = self.belief
+        if c.method == "none" or self._first:
+            b[:] = p
+        elif c.method == "ema":
+            b *= 1.0 - c.alpha
+            b += c.alpha * p
+        else:
+            prior = self._T.T @ b
+            b[:] = prior * np.power(np.maximum(p, 1e-300), c.evidence)
+            b /= b.sum()
+            if c.floor > 0:
+                np.maximum(b, c.floor, out=b)
+                b /= b.sum()
+        self._first = False
+        top = int(np.argmax(b))
+        if self.label < 0:
+            self.label = top
+        elif top == self.label:
+            self._candidate, self._count = -1, 0
+        else:
+            if top == self._candidate:
+                self._count += 1
+            else:
+                self._candidate, self._count = top, 1
+            if self._count >= c.min_dwell:
+                self.label = top
+                self._candidate, self._count = -1, 0
+        return self.label, b
+
+
+def smooth_sequence(proba: np.ndarray, config: SmoothingConfig | None = None,
+                    background: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Run a :class:`ClassSmoother` over a sequence of decisions (offline evaluation).
+
+    Parameters
+    ----------
+    proba : ndarray of shape (n_decisions, n_classes) — the classifier's probabilities, one row
+        per decision (every ``config.hop`` ticks).
+    config, background : as :class:`ClassSmoother`.
+
+    Returns
+    -------
+    labels : ndarray of shape (n_decisions,), int — reported class index after each decision.
+    belief : ndarray of shape (n_decisions, n_classes) — smoothed probabilities.
+    """
+    P = np.asarray(proba, dtype=float)
+    if P.ndim != 2:
+        raise ValueError(f"proba: expected shape (n_decisions, n_classes), got {P.shape}")
+    sm = ClassSmoother(P.shape[1], config, background)
+    labels = np.empty(P.shape[0], dtype=np.int64)
+    belief = np.empty_like(P)
+    for k in range(P.shape[0]):
+        labels[k], b = sm.update(P[k])
+        belief[k] = b
+    return labels, belief

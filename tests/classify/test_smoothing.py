@@ -1,0 +1,101 @@
+"""Temporal smoothing of the sliding decisions and the reliability (calibration) figures, on
+constructed sequences whose answer is known."""
+
+import numpy as np
+import pytest
+
+from creature_puppet.classify.reliability import plot_reliability, reliability
+from creature_puppet.classify.smoothing import ClassSmoother, SmoothingConfig, smooth_sequence
+
+# classes: 0 non_cyclic, 1 run, 2 walk
+WALK = np.array([0.02, 0.03, 0.95])
+RUN = np.array([0.02, 0.95, 0.03])
+STAND = np.array([0.96, 0.02, 0.02])
+
+
+def _seq(*parts):
+    return np.concatenate([np.repeat(p[None], n, axis=0) for p, n in parts])
+
+
+def test_none_reports_the_most_probable_class():
+    P = _seq((STAND, 3), (WALK, 4), (RUN, 2))
+    labels, belief = smooth_sequence(P, SmoothingConfig(hop=1, method="none"))
+    assert labels.tolist() == [0] * 3 + [2] * 4 + [1] * 2
+    assert np.allclose(belief, P)
+
+
+def test_filter_ignores_a_single_blip_and_follows_a_lasting_change():
+    # one run window inside a walk is not a run; a stop that lasts is followed within 2 decisions
+    P = _seq((WALK, 10), (RUN, 1), (WALK, 10), (STAND, 10))
+    labels, _ = smooth_sequence(P, SmoothingConfig(hop=3), background=0)
+    assert np.all(labels[:21] == 2)
+    first_stand = np.flatnonzero(labels == 0)[0]
+    assert 21 <= first_stand <= 22 and np.all(labels[first_stand:] == 0)
+    raw, _ = smooth_sequence(P, SmoothingConfig(hop=3, method="none"))
+    assert raw[10] == 1  # without smoothing the blip is a switch
+
+
+def test_cyclic_switch_makes_walk_to_run_slower_than_stopping():
+    P_run = _seq((WALK, 10), (np.array([0.05, 0.8, 0.15]), 20))
+    P_stop = _seq((WALK, 10), (np.array([0.8, 0.05, 0.15]), 20))
+    cfg = SmoothingConfig(hop=1, stay=0.9, evidence=0.5, cyclic_switch=0.05)
+    run_lab, _ = smooth_sequence(P_run, cfg, background=0)
+    stop_lab, _ = smooth_sequence(P_stop, cfg, background=0)
+    t_run = np.flatnonzero(run_lab == 1)
+    t_stop = np.flatnonzero(stop_lab == 0)
+    assert t_stop.size and (not t_run.size or t_run[0] > t_stop[0])
+    # with every change alike the two take the same time
+    same = SmoothingConfig(hop=1, stay=0.9, evidence=0.5, cyclic_switch=1.0)
+    a = np.flatnonzero(smooth_sequence(P_run, same, background=0)[0] == 1)[0]
+    b = np.flatnonzero(smooth_sequence(P_stop, same, background=0)[0] == 0)[0]
+    assert a == b
+
+
+def test_min_dwell_and_ema():
+    P = _seq((WALK, 5), (RUN, 2), (WALK, 3), (RUN, 5))
+    labels, _ = smooth_sequence(P, SmoothingConfig(hop=1, method="none", min_dwell=3))
+    assert labels.tolist() == [2] * 5 + [2] * 2 + [2] * 3 + [2, 2, 1, 1, 1]
+    labels, belief = smooth_sequence(P, SmoothingConfig(hop=1, method="ema", alpha=0.5))
+    assert np.allclose(belief[1], 0.5 * WALK + 0.5 * WALK) and np.allclose(belief[5], 0.5 * WALK + 0.5 * RUN)
+    assert np.allclose(belief.sum(axis=1), 1.0)
+
+
+def test_filter_belief_is_a_distribution_with_a_floor():
+    sm = ClassSmoother(3, SmoothingConfig(hop=1, floor=1e-3), background=0)
+    for _ in range(200):
+        _, b = sm.update(np.array([1e-12, 1e-12, 1.0]))
+    assert np.isclose(b.sum(), 1.0) and b.min() >= 1e-3 * 0.99
+    sm.reset()
+    assert sm.label == -1 and np.allclose(sm.belief, 1 / 3)
+
+
+@pytest.mark.parametrize("bad", [dict(hop=0), dict(method="median"), dict(stay=1.0), dict(evidence=0.0),
+                                 dict(min_dwell=0), dict(alpha=1.5), dict(cyclic_switch=0.0), dict(floor=0.6)])
+def test_config_errors_name_the_field(bad):
+    with pytest.raises(ValueError, match=next(iter(bad))):
+        SmoothingConfig(**bad)
+
+
+def test_expected_calibration_error_on_known_cases():
+    rng = np.random.default_rng(0)
+    n = 20000
+    conf = rng.uniform(0.5, 1.0, n)
+    right = rng.random(n) < conf  # calibrated: right with the stated probability
+    P = np.c_[conf, 1 - conf]
+    truth = np.where(right, 0, 1)
+    r = reliability(P, truth, n_bins=10)
+    assert r.ece < 0.01 and r.count.sum() == n and r.count[:5].sum() == 0
+    # always 0.95 confident, right 70 % of the time: ECE 0.25
+    P2 = np.tile([0.95, 0.05], (1000, 1))
+    truth2 = np.r_[np.zeros(700, int), np.ones(300, int)]
+    r2 = reliability(P2, truth2)
+    assert np.isclose(r2.ece, 0.25) and np.isclose(r2.accuracy[9], 0.7)
+    assert "0.250" in r2.format()
+    with pytest.raises(ValueError, match="truth"):
+        reliability(P2, truth2[:10])
+
+
+def test_reliability_plot_is_written(tmp_path):
+    P = np.tile([0.8, 0.2], (10, 1))
+    out = plot_reliability({"constant": reliability(P, np.zeros(10, int))}, tmp_path / "rel.png")
+    assert out.exists() and out.stat().st_size > 1000
