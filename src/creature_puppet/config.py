@@ -85,6 +85,18 @@ class Parameters:
     """``"feature"`` (the thesis's feature mapping) or ``"svr"`` (support-vector regression)"""
     performer_range_percentile: float = 0.0
     """performer feature ranges are taken between this percentile and 100 minus it (0: min and max, as the thesis; raise it for noisy sensors)"""
+    recognition_hop: int = 3
+    """ticks between two classifications of the sliding window of the last ``unit_frames`` frames"""
+    smoothing: str = "filter"
+    """how the decisions are smoothed over time: ``"filter"`` (forward filter over the class probabilities), ``"ema"`` or ``"none"``"""
+    smoothing_stay: float = 0.9
+    """``"filter"``: probability per tick that the performer stays in the same motion"""
+    smoothing_evidence: float = 0.5
+    """``"filter"``: exponent of the classifier's probabilities (consecutive windows overlap)"""
+    smoothing_cyclic_switch: float = 0.05
+    """``"filter"``: weight of a direct change between two cyclic motions against a stop"""
+    smoothing_min_dwell: int = 1
+    """decisions a new label must lead before it is reported"""
 
 
 @dataclass(frozen=True)
@@ -213,6 +225,19 @@ def _parameters(table: dict, path: Path) -> Parameters:
             if not isinstance(v, int) or isinstance(v, bool) or v < 2:
                 raise InputError("must be an integer >= 2", path, field=key)
             kwargs[f.name] = v
+        elif f.name in ("recognition_hop", "smoothing_min_dwell"):
+            if not isinstance(v, int) or isinstance(v, bool) or v < 1:
+                raise InputError("must be an integer >= 1", path, field=key)
+            kwargs[f.name] = v
+        elif f.name == "smoothing":
+            if v not in ("filter", "ema", "none"):
+                raise InputError(f"must be \"filter\", \"ema\" or \"none\", got {v!r}", path, field=key)
+            kwargs[f.name] = v
+        elif f.name in ("smoothing_stay", "smoothing_evidence"):
+            if not isinstance(v, (int, float)) or isinstance(v, bool) or not 0 < v <= 1 or (f.name == "smoothing_stay" and v == 1):
+                raise InputError("must be a number in (0, 1)" if f.name == "smoothing_stay" else "must be a number in (0, 1]",
+                                 path, field=key)
+            kwargs[f.name] = float(v)
         else:
             if not isinstance(v, (int, float)) or isinstance(v, bool) or v < 0:
                 raise InputError("must be a non-negative number", path, field=key)

@@ -1,6 +1,8 @@
 """Temporal smoothing of the sliding decisions and the reliability (calibration) figures, on
 constructed sequences whose answer is known."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -99,3 +101,20 @@ def test_reliability_plot_is_written(tmp_path):
     P = np.tile([0.8, 0.2], (10, 1))
     out = plot_reliability({"constant": reliability(P, np.zeros(10, int))}, tmp_path / "rel.png")
     assert out.exists() and out.stat().st_size > 1000
+
+
+def test_spec_parameters_give_the_smoothing(tmp_path):
+    from creature_puppet.classify.smoothing import smoothing_config
+    from creature_puppet.config import Parameters, load_spec
+    from creature_puppet.core.errors import InputError
+
+    assert smoothing_config(Parameters()) == SmoothingConfig()
+    text = (Path(__file__).resolve().parents[2] / "examples" / "fox.toml").read_text()
+    spec = tmp_path / "fox.toml"
+    spec.write_text(text.replace("unit_frames = 10", "unit_frames = 10\nrecognition_hop = 2\nsmoothing = \"ema\"\n"
+                                                      "smoothing_min_dwell = 3"))
+    cfg = smoothing_config(load_spec(spec).parameters)
+    assert (cfg.hop, cfg.method, cfg.min_dwell, cfg.stay) == (2, "ema", 3, SmoothingConfig().stay)
+    spec.write_text(text.replace("unit_frames = 10", "unit_frames = 10\nsmoothing_stay = 1.0"))
+    with pytest.raises(InputError, match="smoothing_stay"):
+        load_spec(spec)

@@ -82,6 +82,22 @@ class SmoothingConfig:
         return asdict(self)
 
 
+def smoothing_config(params: object) -> SmoothingConfig:
+    """The :class:`SmoothingConfig` of a spec's ``[parameters]`` (a
+    :class:`creature_puppet.config.Parameters`: ``recognition_hop``, ``smoothing``,
+    ``smoothing_stay``, ``smoothing_evidence``, ``smoothing_cyclic_switch``,
+    ``smoothing_min_dwell``; missing ones take the defaults)."""
+    d = SmoothingConfig()
+    return SmoothingConfig(
+        hop=int(getattr(params, "recognition_hop", d.hop)),
+        method=str(getattr(params, "smoothing", d.method)),
+        stay=float(getattr(params, "smoothing_stay", d.stay)),
+        evidence=float(getattr(params, "smoothing_evidence", d.evidence)),
+        cyclic_switch=float(getattr(params, "smoothing_cyclic_switch", d.cyclic_switch)),
+        min_dwell=int(getattr(params, "smoothing_min_dwell", d.min_dwell)),
+    )
+
+
 class ClassSmoother:
     """The smoothing state of one stream of decisions.
 
