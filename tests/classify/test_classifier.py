@@ -117,7 +117,7 @@ def test_first_layout_models_still_load():
     meta["params"].update(unit_frames=10, fps=30.0)
     arrays = dict(np.load(io.BytesIO(buf.getvalue()), allow_pickle=False))
     back = MotionClassifier.from_arrays(meta, arrays)
-    assert back.features_ == UnitFeatureSpec(root="torso", upper_body_weight=1.0)
+    assert back.features_ == UnitFeatureSpec(root="torso", upper_body_weight=1.0, body="whole")
     assert np.array_equal(back.predict(X), clf.predict(X))
 
 
@@ -180,14 +180,17 @@ def test_heldout_accuracy_on_the_shared_data(fox_design, fox_classifier, heldout
     test = ev.subset(lambda c: "dataset-1" in c["file"])  # Bandai dataset-1: 16 acted styles
     flight = ev.subset(lambda c: c["truth"] != "run" or air[c["file"]] >= 0.1)
     cmu = ev.subset(lambda c: "/cmu/" in c["file"])
-    # measured: all 0.853 / 0.999; validation 0.900 / 1.000 (0.983 without grounded runs);
-    # dataset-1 0.812 / 0.999; CMU 0.945 / 1.000; walk 0.930, run 0.653 (0.900 with a flight phase)
+    # measured (legs layout): all 0.845 / 0.988; validation 0.890 / 1.000 (0.972 without grounded
+    # runs); dataset-1 0.805 / 0.983; CMU 0.964 / 1.000; walk 0.938, run 0.599 (0.853 with a
+    # flight phase). The whole-body layout: 0.853 / 0.999; 0.900 / 1.000 (0.983); 0.812 / 0.999;
+    # 0.945 / 1.000; walk 0.930, run 0.653 (0.900): from the designer's clips alone the arms help
+    # tell a run; across subjects the legs generalise better (test_evaluation.py).
     assert ev.cyclic_accuracy() > 0.83 and ev.recall(NON_CYCLIC) > 0.97
     assert val.cyclic_accuracy() > 0.88 and val.recall(NON_CYCLIC) > 0.98
     assert val.subset(lambda c: c["truth"] != "run" or air[c["file"]] >= 0.1).cyclic_accuracy() > 0.96
     assert test.cyclic_accuracy() > 0.79 and test.recall(NON_CYCLIC) > 0.97
-    assert cmu.cyclic_accuracy() > 0.90 and cmu.recall(NON_CYCLIC) > 0.95
-    assert ev.recall("walk") > 0.91 and flight.recall("run") > 0.88
+    assert cmu.cyclic_accuracy() > 0.94 and cmu.recall(NON_CYCLIC) > 0.95
+    assert ev.recall("walk") > 0.92 and flight.recall("run") > 0.83
 
 
 def test_leave_one_clip_out_on_the_spec(fox_design):
@@ -207,8 +210,9 @@ def test_classify_clip_timeline(fox_classifier, heldout):
     m = next(m for m, t in heldout[0] if m.name.endswith("cmu_07_06_walk.bvh"))
     labels, proba = classify_clip(clf, m, return_proba=True)
     assert labels.shape == (m.n_frames // 10,) and proba.shape == (labels.size, 3)
-    # frame 0 is a T-pose: the first unit is legitimately not a walk; the rest are
-    assert labels[0] == NON_CYCLIC and np.mean(labels[1:] == "walk") > 0.8
+    # frame 0 is a T-pose, then the legs start walking: the legs layout does not see the arms'
+    # T-pose (the whole-body layout labels that first unit non_cyclic); the rest are walks
+    assert np.mean(labels[1:] == "walk") > 0.9
     with pytest.raises(ValueError, match="unit_frames"):
         classify_clip(clf, m, unit_frames=8)
 
@@ -233,6 +237,9 @@ def test_demo_spec_recognises_walk_run_and_stand():
     m = demo_performer(seed=3, height_m=1.6, heading_rad=0.5)
     labels = classify_clip(clf, m)
     seg = [Counter(m.labels[10 * k : 10 * k + 10]).most_common(1)[0] for k in range(labels.size)]
-    want = {"walk": "walk", "run": "gallop", "stand": NON_CYCLIC, "bend_knees": NON_CYCLIC}
+    want = {"walk": "walk", "run": "gallop", "stand": NON_CYCLIC, "bend_knees": NON_CYCLIC, "walk_raise_arm": "walk"}
     pure = [(lab, s) for lab, (s, n) in zip(labels, seg, strict=True) if n == 10 and s in want]
-    assert len(pure) > 30 and np.mean([lab == want[s] for lab, s in pure]) > 0.95
+    # measured 43 of 45 (the first unit of the standing after a walk and of the knee bend after
+    # a walk are still walks); walking while raising an arm is a walk (the legs decide)
+    assert len(pure) > 40 and np.mean([lab == want[s] for lab, s in pure]) > 0.95
+    assert all(lab == "walk" for lab, s in pure if s == "walk_raise_arm")

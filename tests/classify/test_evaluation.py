@@ -36,13 +36,12 @@ def test_leave_one_subject_out_the_two_bandai_folds(fox_design, data_root):
     """The two Bandai-Namco folds (3,354 of the protocol's 3,455 units; the four CMU folds hold
     101 units and cost most, each training on nearly everything) with the default settings.
 
-    Measured with the defaults (``classify-eval examples/fox.toml``, all six folds): cyclic
-    0.921, non-cyclic 0.998; dataset-1 0.886 / 0.997, dataset-2 0.960 / 1.000. New performers
-    are harder than new takes (the clip folds of ``test_leave_clips_out_meets_the_issue_bounds``:
-    0.982 / 0.995): the misses are acted styles no other subject shows: dataset-2's "elderly"
-    runs (no flight phase, at walking speed: labelled walk), dataset-1's hesitant
-    "not-confident" walk at 0.47 m/s with the hands at the chest (labelled non_cyclic) and its
-    bouncy "musical" and "happy" walks (labelled run)."""
+    Measured with the defaults, the legs layout (``classify-eval examples/fox.toml --protocol
+    loso``, all six folds): cyclic 0.973, non-cyclic 0.987; dataset-1 0.964 / 0.982, dataset-2
+    0.984 / 1.000 (the whole-body layout: 0.921 / 0.998; 0.886 / 0.997, 0.960 / 1.000). What
+    is left: dataset-1's hunched "not-confident" take 002 (11 of 17 units labelled run), its "sad"
+    and dataset-2's "elderly" runs (no flight phase: partly labelled walk), one stepping slash
+    (14 of 47 units labelled walk or run)."""
     assert LOSO_WINDOW_STRIDE == 10 and LOSO_TUNING[0] == "design"
     ev = leave_one_subject_out(fox_design, data_root=data_root, groups=["bandai-dataset-1", "bandai-dataset-2"])
     assert ev.classes == ("non_cyclic", "run", "walk") and ev.truths == ("non_cyclic", "run", "walk")
@@ -60,10 +59,10 @@ def test_leave_one_subject_out_the_two_bandai_folds(fox_design, data_root):
     assert ev.confusion.sum() == sum(len(c["predicted"]) for c in ev.clips) == 3354
     assert ev.report["tuning"]["C"] == 10.0 and ev.report["tuning"]["gamma_factor"] == 1.0
     # the measured numbers, less a small margin
-    assert ev.cyclic_accuracy() > 0.905 and ev.recall(NON_CYCLIC) > 0.985
+    assert ev.cyclic_accuracy() > 0.96 and ev.recall(NON_CYCLIC) > 0.98
     d1, d2 = folds["bandai-dataset-1"], folds["bandai-dataset-2"]
-    assert d1["cyclic_accuracy"] > 0.87 and d1["non_cyclic_accuracy"] > 0.98
-    assert d2["cyclic_accuracy"] > 0.945 and d2["non_cyclic_accuracy"] > 0.99
+    assert d1["cyclic_accuracy"] > 0.955 and d1["non_cyclic_accuracy"] > 0.975
+    assert d2["cyclic_accuracy"] > 0.975 and d2["non_cyclic_accuracy"] > 0.99
     # a run with a flight phase is a run: dataset-2's runs other than the "elderly" ones
     runs = ev.subset(lambda c: c["truth"] == "run" and "dataset-2" in c["file"] and "elderly" not in c["file"])
     assert runs.recall("run") > 0.97
@@ -90,8 +89,8 @@ def test_leave_clips_out_meets_the_issue_bounds(fox_design, data_root):
     """The issue's measure: every labelled real clip (201 held out by the spec and the spec's own
     11) dealt into 10 folds by class; each fold tested on a classifier trained on the spec's
     training set and the other folds' clips, with the design's settings. Measured (``classify-eval
-    examples/fox.toml --protocol clips``): cyclic 0.982, non-cyclic 0.995; the issue asks 0.95 and
-    0.90."""
+    examples/fox.toml --protocol clips``), legs layout: cyclic 0.985, non-cyclic 0.990, folds
+    0.894-1.000 (whole body: 0.982 / 0.995, folds 0.944-1.000); the issue asks 0.95 and 0.90."""
     assert CLIP_FOLDS == 10
     ev = leave_clips_out(fox_design, data_root=data_root)
     folds = {f["group"]: f for f in ev.report["folds"]}
@@ -104,7 +103,7 @@ def test_leave_clips_out_meets_the_issue_bounds(fox_design, data_root):
     # the issue's bounds, with the measured numbers less a margin
     assert ev.cyclic_accuracy() >= 0.97 and ev.recall(NON_CYCLIC) >= 0.985
     assert ev.recall("walk") >= 0.97 and ev.recall("run") >= 0.97
-    assert min(f["cyclic_accuracy"] for f in folds.values()) >= 0.92
+    assert min(f["cyclic_accuracy"] for f in folds.values()) >= 0.88
     # the new-take protocol sees the style of a clip in its other take: the hesitant walk that no
     # other subject shows (0 of 48 units in leave-one-subject-out) is a walk here
     (hesitant,) = [c for c in ev.clips if c["file"].endswith("dataset-1_walk_not-confident_001.bvh")]

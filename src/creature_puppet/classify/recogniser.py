@@ -17,9 +17,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..core.conventions import N_PERFORMER_JOINTS
+from ..core.conventions import N_PERFORMER_JOINTS, NON_CYCLIC
 from ..core.motion import PerformerMotion
-from .classifier import NON_CYCLIC, MotionClassifier
+from .classifier import MotionClassifier
 from .smoothing import ClassSmoother, SmoothingConfig
 from .units import unit_features, window_features
 

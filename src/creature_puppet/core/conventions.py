@@ -24,6 +24,9 @@ FORWARD = np.array([0.0, 0.0, 1.0])
 #: The order of quaternion components in every array of this package.
 QUATERNION_ORDER: str = "wxyz"
 
+#: The class of everything that is not one of a model's cyclic motions.
+NON_CYCLIC: str = "non_cyclic"
+
 #: The internal frame rate, Hz (the Kinect rate); other inputs are resampled to it.
 DEFAULT_FPS: float = 30.0
 #: Performers are scaled to this standing height (metres) before features are computed.
