@@ -97,6 +97,8 @@ class Parameters:
     """``"filter"``: weight of a direct change between two cyclic motions against a stop"""
     smoothing_min_dwell: int = 1
     """decisions a new label must lead before it is reported"""
+    smoothing_shrink: float = 0.05
+    """share of the uniform distribution mixed into the classifier's probabilities before smoothing (its confidence for other performers than the designer is over-stated)"""
 
 
 @dataclass(frozen=True)
@@ -233,6 +235,10 @@ def _parameters(table: dict, path: Path) -> Parameters:
             if v not in ("filter", "ema", "none"):
                 raise InputError(f"must be \"filter\", \"ema\" or \"none\", got {v!r}", path, field=key)
             kwargs[f.name] = v
+        elif f.name == "smoothing_shrink":
+            if not isinstance(v, (int, float)) or isinstance(v, bool) or not 0 <= v < 1:
+                raise InputError("must be a number in [0, 1)", path, field=key)
+            kwargs[f.name] = float(v)
         elif f.name in ("smoothing_stay", "smoothing_evidence"):
             if not isinstance(v, (int, float)) or isinstance(v, bool) or not 0 < v <= 1 or (f.name == "smoothing_stay" and v == 1):
                 raise InputError("must be a number in (0, 1)" if f.name == "smoothing_stay" else "must be a number in (0, 1]",

@@ -21,7 +21,7 @@ def _seq(*parts):
 
 def test_none_reports_the_most_probable_class():
     P = _seq((STAND, 3), (WALK, 4), (RUN, 2))
-    labels, belief = smooth_sequence(P, SmoothingConfig(hop=1, method="none"))
+    labels, belief = smooth_sequence(P, SmoothingConfig(hop=1, method="none", shrink=0.0))
     assert labels.tolist() == [0] * 3 + [2] * 4 + [1] * 2
     assert np.allclose(belief, P)
 
@@ -57,7 +57,7 @@ def test_min_dwell_and_ema():
     P = _seq((WALK, 5), (RUN, 2), (WALK, 3), (RUN, 5))
     labels, _ = smooth_sequence(P, SmoothingConfig(hop=1, method="none", min_dwell=3))
     assert labels.tolist() == [2] * 5 + [2] * 2 + [2] * 3 + [2, 2, 1, 1, 1]
-    labels, belief = smooth_sequence(P, SmoothingConfig(hop=1, method="ema", alpha=0.5))
+    labels, belief = smooth_sequence(P, SmoothingConfig(hop=1, method="ema", alpha=0.5, shrink=0.0))
     assert np.allclose(belief[1], 0.5 * WALK + 0.5 * WALK) and np.allclose(belief[5], 0.5 * WALK + 0.5 * RUN)
     assert np.allclose(belief.sum(axis=1), 1.0)
 
@@ -72,7 +72,8 @@ def test_filter_belief_is_a_distribution_with_a_floor():
 
 
 @pytest.mark.parametrize("bad", [dict(hop=0), dict(method="median"), dict(stay=1.0), dict(evidence=0.0),
-                                 dict(min_dwell=0), dict(alpha=1.5), dict(cyclic_switch=0.0), dict(floor=0.6)])
+                                 dict(min_dwell=0), dict(alpha=1.5), dict(cyclic_switch=0.0), dict(floor=0.6),
+                                 dict(shrink=1.0)])
 def test_config_errors_name_the_field(bad):
     with pytest.raises(ValueError, match=next(iter(bad))):
         SmoothingConfig(**bad)
@@ -118,3 +119,8 @@ def test_spec_parameters_give_the_smoothing(tmp_path):
     spec.write_text(text.replace("unit_frames = 10", "unit_frames = 10\nsmoothing_stay = 1.0"))
     with pytest.raises(InputError, match="smoothing_stay"):
         load_spec(spec)
+
+
+def test_shrink_mixes_in_the_uniform_distribution():
+    _, belief = smooth_sequence(WALK[None], SmoothingConfig(hop=1, method="none", shrink=0.3))
+    assert np.allclose(belief[0], 0.7 * WALK + 0.1)

@@ -16,6 +16,14 @@ turns the stream of class probabilities into a steady label with one of:
 ``"none"``
     the classifier's probabilities as they are.
 
+Before any of them the classifier's probabilities are mixed with the uniform distribution by the
+share ``shrink``: the design calibrates its probabilities on held-out segments of the designer's
+own clips, which over-states its confidence for other performers (on the Fox spec's held-out
+units: confidence 0.99, accuracy 0.91). Measured per tick on the shared data's walks, runs and
+gestures in no spec (default filter): expected calibration error 0.039 / 0.048 (validation:
+Bandai dataset-2 and CMU / test: dataset-1) without, 0.003 / 0.018 with ``shrink`` 0.05, the
+value chosen on the validation clips (0.1: 0.028 / 0.047).
+
 then, for every method, a minimum dwell: a new label is reported only once it has been the most
 probable for ``min_dwell`` consecutive decisions (1: at once).
 
@@ -45,6 +53,8 @@ class SmoothingConfig:
     floor : float — ``"filter"``: lowest belief of any class, in [0, 1 / n_classes).
     alpha : float — ``"ema"``: weight of the newest probabilities, in (0, 1].
     min_dwell : int — decisions a new label must lead before it is reported (>= 1).
+    shrink : float — share of the uniform distribution mixed into the classifier's probabilities
+        first, in [0, 1).
     cyclic_switch : float — ``"filter"``: weight, against a change to the background class, of
         a direct change from one cyclic class to another (1: every change alike; < 1: a walk
         turns into a run less readily than it stops). Needs the smoother's ``background``.
@@ -58,6 +68,7 @@ class SmoothingConfig:
     alpha: float = 0.5
     min_dwell: int = 1
     cyclic_switch: float = 0.05
+    shrink: float = 0.05
 
     def __post_init__(self) -> None:
         if not (isinstance(self.hop, (int, np.integer)) and self.hop >= 1):
@@ -74,6 +85,8 @@ class SmoothingConfig:
             raise ValueError(f"alpha: expected a number in (0, 1], got {self.alpha!r}")
         if not (isinstance(self.min_dwell, (int, np.integer)) and self.min_dwell >= 1):
             raise ValueError(f"min_dwell: expected an integer >= 1, got {self.min_dwell!r}")
+        if not 0.0 <= self.shrink < 1.0:
+            raise ValueError(f"shrink: expected a number in [0, 1), got {self.shrink!r}")
         if not self.cyclic_switch > 0:
             raise ValueError(f"cyclic_switch: must be positive, got {self.cyclic_switch!r}")
 
@@ -86,7 +99,7 @@ def smoothing_config(params: object) -> SmoothingConfig:
     """The :class:`SmoothingConfig` of a spec's ``[parameters]`` (a
     :class:`creature_puppet.config.Parameters`: ``recognition_hop``, ``smoothing``,
     ``smoothing_stay``, ``smoothing_evidence``, ``smoothing_cyclic_switch``,
-    ``smoothing_min_dwell``; missing ones take the defaults)."""
+    ``smoothing_min_dwell``, ``smoothing_shrink``; missing ones take the defaults)."""
     d = SmoothingConfig()
     return SmoothingConfig(
         hop=int(getattr(params, "recognition_hop", d.hop)),
@@ -95,6 +108,7 @@ def smoothing_config(params: object) -> SmoothingConfig:
         evidence=float(getattr(params, "smoothing_evidence", d.evidence)),
         cyclic_switch=float(getattr(params, "smoothing_cyclic_switch", d.cyclic_switch)),
         min_dwell=int(getattr(params, "smoothing_min_dwell", d.min_dwell)),
+        shrink=float(getattr(params, "smoothing_shrink", d.shrink)),
     )
 
 
@@ -146,8 +160,10 @@ class ClassSmoother:
     def update(self, proba: np.ndarray) -> tuple[int, np.ndarray]:
         """Take one decision's class probabilities, shape (n_classes,); return the reported class
         index and the smoothed probabilities (a view of :attr:`belief`, overwritten next call)."""
-        p = np.asarray(proba, dtype=float)
         c = self.config
+        p = np.asarray(proba, dtype=float)
+        if c.shrink > 0:
+            p = (1.0 - c.shrink) * p + c.shrink / self.n_classes
         b = self.belief
         if c.method == "none" or self._first:
             b[:] = p

@@ -438,7 +438,7 @@ def default_classifier(features: UnitFeatureSpec) -> MotionClassifier:
     1.000 and 0.964; 0.25 with C 100: 0.952 and 1.000; C 1: 0.966 and 0.945), dataset-1 being the
     test (0.964 / 0.982)."""
     if features.body == "legs":
-        return MotionClassifier(blocks=features.block_widths, C=LEGS_C, gamma_factor=LEGS_GAMMA_FACTOR)
+        return MotionClassifier(blocks=features.block_widths, C=(LEGS_C,), gamma_factor=(LEGS_GAMMA_FACTOR,))
     return MotionClassifier(blocks=features.block_widths)
 
 
