@@ -76,3 +76,14 @@ def test_latency_and_flicker_of_the_sliding_recogniser(data_root, fox):
                                                        "human/bandai/dataset-1_walk_happy_001.bvh")]
     f = sliding_recognition(clf, walks)
     assert f["switches_per_minute"]["cyclic"] <= 2.0
+
+
+def test_unit_reliability_counts_every_unit(data_root, fox):
+    from creature_puppet.evaluation.recognition import unit_reliability
+
+    _, clf = fox
+    clips = [(read_performer(data_root / f, fps=30.0), t) for f, t in
+             (("human/cmu/cmu_06_01_walk.bvh", "walk"), ("human/bandai/dataset-2_wave-both-hands_active_001.bvh", NON_CYCLIC))]
+    r = unit_reliability(clf, clips)
+    assert r.n == sum(m.n_frames // 10 for m, _ in clips) and 0.0 <= r.ece < 0.2
+    assert r.count.sum() == r.n and np.all(r.confidence[r.count > 0] >= 1 / 3)

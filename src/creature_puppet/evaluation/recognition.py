@@ -14,6 +14,9 @@
   latency's business), and the latency from each onset of a truth to the first tick whose label
   is it. This is the recogniser's own latency; the graph adds the wait for the end of the
   current vertex (``eval`` measures both together).
+* :func:`unit_reliability`: the calibration of the unit probabilities (expected calibration
+  error, reliability table; :func:`~creature_puppet.classify.reliability.plot_reliability` draws it).
+* :func:`recognition_summary` / :func:`format_recognition`: all of it for one classifier.
 """
 
 from __future__ import annotations
@@ -27,6 +30,7 @@ import numpy as np
 from ..classify import DEFAULT_TRUTH, NON_CYCLIC, heldout_clips, subject_group, transplant_arms
 from ..classify.classifier import MotionClassifier
 from ..classify.recogniser import recognise_clip
+from ..classify.reliability import Reliability, reliability
 from ..classify.smoothing import SmoothingConfig
 from ..config import PuppetSpec
 from ..core.motion import PerformerMotion
@@ -206,3 +210,72 @@ def load_latency_performances(data_root: str | Path | None, *, fps: float = 30.0
     per frame (the pieces' MANIFEST labels)."""
     manifest = load_manifest(data_root)
     return [load_clip(e, data_root, fps=fps, manifest=manifest).motion for e in entries]
+
+
+def unit_reliability(classifier: MotionClassifier, clips: Sequence[tuple[PerformerMotion, str]], *,
+                     n_bins: int = 10) -> Reliability:
+    """Calibration of the classifier's unit probabilities (non-overlapping units, as
+    ``classify-eval`` counts them) on clips of one known class each: (motion, class) pairs."""
+    from ..classify import classify_clip
+
+    classes = [str(c) for c in classifier.classes_]
+    P, y = [], []
+    for m, t in clips:
+        _, proba = classify_clip(classifier, m, return_proba=True)
+        P.append(proba)
+        y += [classes.index(t)] * proba.shape[0]
+    return reliability(np.concatenate(P) if P else np.zeros((0, len(classes))), np.array(y, dtype=np.int64),
+                       n_bins=n_bins)
+
+
+def recognition_summary(classifier: MotionClassifier, data_root: str | Path | None, spec: PuppetSpec | None = None,
+                        config: SmoothingConfig | None = None) -> dict[str, Any]:
+    """Every figure of the module docstring for one classifier (the design's, trained on ``spec``).
+
+    Returns
+    -------
+    dict — ``walk_gesture`` and ``gestures`` (:func:`sliding_recognition` of the walk + gesture
+    set and of the standing gesture clips in no spec), ``latency`` (of
+    :data:`LATENCY_PERFORMANCES`), ``flicker`` (of the walks and runs in no spec),
+    ``reliability`` (unit probabilities on the held-out clips, :class:`Reliability` as a dict).
+    """
+    from ..io.assets import resolve
+    from ..io.performer import read_performer
+
+    config = config or SmoothingConfig()
+    manifest = load_manifest(data_root)
+    labelled, _ = heldout_clips(data_root, spec)
+    fps = classifier.features_.fps
+    root = Path(data_root) if data_root is not None else None
+    motions = []
+    for f, t in labelled:
+        m = read_performer(resolve(f, root), fps=fps)
+        motions.append((PerformerMotion(m.positions, m.fps, name=f, labels=(t,) * m.n_frames), t))
+    gestures = [m for m, t in motions if set(manifest.get(m.name, {}).get("labels") or []) & set(GESTURE_DONORS)]
+    cyclic = [m for m, t in motions if t != NON_CYCLIC]
+    return {
+        "walk_gesture": sliding_recognition(classifier, walk_gesture_clips(data_root, spec, fps=fps), config),
+        "gestures": sliding_recognition(classifier, gestures, config),
+        "latency": sliding_recognition(classifier, load_latency_performances(data_root, fps=fps), config),
+        "flicker": sliding_recognition(classifier, cyclic, config),
+        "reliability": unit_reliability(classifier, motions).to_dict(),
+    }
+
+
+def format_recognition(summary: Mapping[str, Any]) -> str:
+    """The figures of :func:`recognition_summary` as text lines."""
+    s = summary
+    f = lambda v: "-" if v is None else f"{v:.3f}"  # noqa: E731
+    lat = s["latency"]
+    return "\n".join([
+        f"walk + gesture: {f(s['walk_gesture']['accuracy']['cyclic'])} of the ticks walk "
+        f"({len(s['walk_gesture']['clips'])} clips)",
+        f"standing gestures: {f(s['gestures']['accuracy'][NON_CYCLIC])} of the ticks non_cyclic "
+        f"({len(s['gestures']['clips'])} clips)",
+        f"latency (recogniser): into a cyclic motion {lat['latency_enter']} frames, back to non_cyclic "
+        f"{lat['latency_exit']} frames (median over {lat['n_onsets']['enter']} and {lat['n_onsets']['exit']} onsets)",
+        f"label switches per minute inside one motion: walks and runs "
+        f"{f(s['flicker']['switches_per_minute']['cyclic'])} ({len(s['flicker']['clips'])} clips)",
+        f"unit probabilities: expected calibration error {s['reliability']['ece']:.3f} over "
+        f"{s['reliability']['n']} units",
+    ])
