@@ -90,7 +90,9 @@ class Parameters:
     smoothing: str = "filter"
     """how the decisions are smoothed over time: ``"filter"`` (forward filter over the class probabilities), ``"ema"`` or ``"none"``"""
     smoothing_stay: float = 0.9
-    """``"filter"``: probability per tick that the performer stays in the same motion"""
+    """``"filter"``: probability per tick that a performer not in a cyclic motion stays so"""
+    smoothing_stay_cyclic: float = 0.97
+    """``"filter"``: probability per tick that the performer stays in a cyclic motion"""
     smoothing_evidence: float = 0.5
     """``"filter"``: exponent of the classifier's probabilities (consecutive windows overlap)"""
     smoothing_cyclic_switch: float = 0.05
@@ -239,9 +241,10 @@ def _parameters(table: dict, path: Path) -> Parameters:
             if not isinstance(v, (int, float)) or isinstance(v, bool) or not 0 <= v < 1:
                 raise InputError("must be a number in [0, 1)", path, field=key)
             kwargs[f.name] = float(v)
-        elif f.name in ("smoothing_stay", "smoothing_evidence"):
-            if not isinstance(v, (int, float)) or isinstance(v, bool) or not 0 < v <= 1 or (f.name == "smoothing_stay" and v == 1):
-                raise InputError("must be a number in (0, 1)" if f.name == "smoothing_stay" else "must be a number in (0, 1]",
+        elif f.name in ("smoothing_stay", "smoothing_stay_cyclic", "smoothing_evidence"):
+            open_top = f.name != "smoothing_evidence"
+            if not isinstance(v, (int, float)) or isinstance(v, bool) or not 0 < v <= 1 or (open_top and v == 1):
+                raise InputError("must be a number in (0, 1)" if open_top else "must be a number in (0, 1]",
                                  path, field=key)
             kwargs[f.name] = float(v)
         else:

@@ -6,8 +6,9 @@ turns the stream of class probabilities into a steady label with one of:
 
 ``"filter"`` (default)
     a forward (HMM) filter over the classes: the belief is carried from one decision to the next
-    through a sticky transition (the performer stays in a motion with probability ``stay`` per
-    tick, ``stay ** hop`` per decision, and otherwise moves to any other class), then multiplied
+    through a sticky transition (the performer stays in a cyclic motion with probability
+    ``stay_cyclic`` per tick and in the background class with ``stay``, ``stay ** hop`` per
+    decision, and otherwise moves to any other class), then multiplied
     by the classifier's probabilities raised to ``evidence`` (< 1: consecutive windows overlap and
     are not independent evidence) and renormalised. The belief is floored at ``floor`` per class
     so that a long motion never makes the next one unreachable.
@@ -48,7 +49,10 @@ class SmoothingConfig:
     ----------
     hop : int — ticks between two classifications (1: every tick).
     method : str — ``"filter"``, ``"ema"`` or ``"none"``.
-    stay : float — ``"filter"``: probability per tick of staying in the same class, in (0, 1).
+    stay : float — ``"filter"``: probability per tick of staying in the background class (and,
+        without a background class, in any class), in (0, 1).
+    stay_cyclic : float — ``"filter"``: probability per tick of staying in a cyclic class, in
+        (0, 1) (higher than ``stay``: a slow walk pauses at each step without stopping).
     evidence : float — ``"filter"``: exponent of the classifier's probabilities, in (0, 1].
     floor : float — ``"filter"``: lowest belief of any class, in [0, 1 / n_classes).
     alpha : float — ``"ema"``: weight of the newest probabilities, in (0, 1].
@@ -63,6 +67,7 @@ class SmoothingConfig:
     hop: int = 3
     method: str = "filter"
     stay: float = 0.9
+    stay_cyclic: float = 0.97
     evidence: float = 0.5
     floor: float = 1e-3
     alpha: float = 0.5
@@ -77,6 +82,8 @@ class SmoothingConfig:
             raise ValueError(f"method: expected one of {SMOOTHING_METHODS}, got {self.method!r}")
         if not 0.0 < self.stay < 1.0:
             raise ValueError(f"stay: expected a probability in (0, 1), got {self.stay!r}")
+        if not 0.0 < self.stay_cyclic < 1.0:
+            raise ValueError(f"stay_cyclic: expected a probability in (0, 1), got {self.stay_cyclic!r}")
         if not 0.0 < self.evidence <= 1.0:
             raise ValueError(f"evidence: expected a number in (0, 1], got {self.evidence!r}")
         if not 0.0 <= self.floor < 0.5:
@@ -98,13 +105,14 @@ class SmoothingConfig:
 def smoothing_config(params: object) -> SmoothingConfig:
     """The :class:`SmoothingConfig` of a spec's ``[parameters]`` (a
     :class:`creature_puppet.config.Parameters`: ``recognition_hop``, ``smoothing``,
-    ``smoothing_stay``, ``smoothing_evidence``, ``smoothing_cyclic_switch``,
+    ``smoothing_stay``, ``smoothing_stay_cyclic``, ``smoothing_evidence``, ``smoothing_cyclic_switch``,
     ``smoothing_min_dwell``, ``smoothing_shrink``; missing ones take the defaults)."""
     d = SmoothingConfig()
     return SmoothingConfig(
         hop=int(getattr(params, "recognition_hop", d.hop)),
         method=str(getattr(params, "smoothing", d.method)),
         stay=float(getattr(params, "smoothing_stay", d.stay)),
+        stay_cyclic=float(getattr(params, "smoothing_stay_cyclic", d.stay_cyclic)),
         evidence=float(getattr(params, "smoothing_evidence", d.evidence)),
         cyclic_switch=float(getattr(params, "smoothing_cyclic_switch", d.cyclic_switch)),
         min_dwell=int(getattr(params, "smoothing_min_dwell", d.min_dwell)),
@@ -136,15 +144,16 @@ class ClassSmoother:
         c = self.config
         if c.floor * self.n_classes >= 1.0:
             raise ValueError(f"floor: {c.floor} x {self.n_classes} classes must stay below 1")
-        stay = c.stay ** c.hop  # per decision
-        # leaving a class: to each other class alike, or, with a background class, a direct
-        # change between two cyclic classes weighted cyclic_switch against stopping
+        # staying, per decision: stay_cyclic in a cyclic class, stay in the background
+        stay = np.full(self.n_classes, c.stay ** c.hop)
         w = np.ones((self.n_classes, self.n_classes))
-        if background is not None and c.cyclic_switch != 1.0:
+        if background is not None:
             cyc = np.array([k != background for k in range(self.n_classes)])
+            stay[cyc] = c.stay_cyclic ** c.hop
+            # leaving: a direct change between two cyclic classes weighted cyclic_switch against stopping
             w[np.ix_(cyc, cyc)] = c.cyclic_switch
         np.fill_diagonal(w, 0.0)
-        self._T = (1.0 - stay) * w / w.sum(axis=1, keepdims=True)
+        self._T = (1.0 - stay)[:, None] * w / w.sum(axis=1, keepdims=True)
         np.fill_diagonal(self._T, stay)
         self.belief = np.full(self.n_classes, 1.0 / self.n_classes)
         self.reset()
