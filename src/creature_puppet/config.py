@@ -107,6 +107,22 @@ class Parameters:
     """live One Euro filter: cutoff increase per metre per second of speed (None: the default)"""
     filter_d_cutoff_hz: float | None = None
     """live One Euro filter: cutoff of the speed estimate, Hz (None: the default)"""
+    recognition_hop: int = 3
+    """ticks between two classifications of the sliding window of the last ``unit_frames`` frames"""
+    smoothing: str = "filter"
+    """how the decisions are smoothed over time: ``"filter"`` (forward filter over the class probabilities), ``"ema"`` or ``"none"``"""
+    smoothing_stay: float = 0.9
+    """``"filter"``: probability per tick that a performer not in a cyclic motion stays so"""
+    smoothing_stay_cyclic: float = 0.97
+    """``"filter"``: probability per tick that the performer stays in a cyclic motion"""
+    smoothing_evidence: float = 0.5
+    """``"filter"``: exponent of the classifier's probabilities (consecutive windows overlap)"""
+    smoothing_cyclic_switch: float = 0.05
+    """``"filter"``: weight of a direct change between two cyclic motions against a stop"""
+    smoothing_min_dwell: int = 1
+    """decisions a new label must lead before it is reported"""
+    smoothing_shrink: float = 0.05
+    """share of the uniform distribution mixed into the classifier's probabilities before smoothing (its confidence for other performers than the designer is over-stated)"""
 
 
 @dataclass(frozen=True)
@@ -237,6 +253,24 @@ def _parameters(table: dict, path: Path) -> Parameters:
             if not isinstance(v, int) or isinstance(v, bool) or v < 2:
                 raise InputError("must be an integer >= 2", path, field=key)
             kwargs[f.name] = v
+        elif f.name in ("recognition_hop", "smoothing_min_dwell"):
+            if not isinstance(v, int) or isinstance(v, bool) or v < 1:
+                raise InputError("must be an integer >= 1", path, field=key)
+            kwargs[f.name] = v
+        elif f.name == "smoothing":
+            if v not in ("filter", "ema", "none"):
+                raise InputError(f"must be \"filter\", \"ema\" or \"none\", got {v!r}", path, field=key)
+            kwargs[f.name] = v
+        elif f.name == "smoothing_shrink":
+            if not isinstance(v, (int, float)) or isinstance(v, bool) or not 0 <= v < 1:
+                raise InputError("must be a number in [0, 1)", path, field=key)
+            kwargs[f.name] = float(v)
+        elif f.name in ("smoothing_stay", "smoothing_stay_cyclic", "smoothing_evidence"):
+            open_top = f.name != "smoothing_evidence"
+            if not isinstance(v, (int, float)) or isinstance(v, bool) or not 0 < v <= 1 or (open_top and v == 1):
+                raise InputError("must be a number in (0, 1)" if open_top else "must be a number in (0, 1]",
+                                 path, field=key)
+            kwargs[f.name] = float(v)
         else:
             if not isinstance(v, (int, float)) or isinstance(v, bool) or v < 0:
                 raise InputError("must be a non-negative number", path, field=key)

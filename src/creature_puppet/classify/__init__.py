@@ -6,6 +6,8 @@ unit by unit, and their text. Its evaluation on held-out clips (the experiment h
 What lives here
     :mod:`.units` (unit features), :mod:`.classifier` (:class:`MotionClassifier`),
     :mod:`.training` (training set, design), :mod:`.clips` (a clip classified unit by unit),
+    :mod:`.recogniser` (the runtime's sliding-window recogniser), :mod:`.smoothing` (temporal
+    smoothing of its decisions), :mod:`.reliability` (calibration: expected calibration error),
     :mod:`.timeline` (labels as a timeline).
 
 What it may import
@@ -21,6 +23,7 @@ from .training import (
     NOISE_KINDS,
     TrainingSet,
     build_training_set,
+    default_classifier,
     design_classifier,
     design_training_set,
     gait_activity,
@@ -42,6 +45,7 @@ __all__ = [
     "UnitFeatureSpec",
     "airborne_fraction",
     "build_training_set",
+    "default_classifier",
     "classify_clip",
     "design_classifier",
     "design_training_set",

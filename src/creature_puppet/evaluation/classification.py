@@ -52,6 +52,7 @@ from ..classify import (
     UnitFeatureSpec,
     build_training_set,
     classify_clip,
+    default_classifier,
     design_classifier,
     spec_features,
 )
@@ -226,7 +227,7 @@ def leave_one_clip_out(
                             features=spec, **training_kwargs)
     motions = [m for _, _, m in spec_cyclic] + [m for _, m in spec_background]
     labels = [label for _, label, _ in spec_cyclic] + [NON_CYCLIC] * len(spec_background)
-    base = classifier or MotionClassifier(blocks=spec.block_widths)
+    base = classifier or default_classifier(spec)
     base = base.set_params(features=spec)
     out = []
     classes = sorted(set(labels))
@@ -498,7 +499,7 @@ def _leave_groups_out(
     donor_group = np.where(ts.donor >= 0, clip_group[np.maximum(ts.donor, 0)], "")
     t_build = time.perf_counter() - t0
 
-    base = classifier or MotionClassifier(blocks=spec.block_widths)
+    base = classifier or default_classifier(spec)
     base = base.set_params(features=spec)
     tuning: dict[str, Any] = {"tune": tune}
     if tune == "design":  # the design's cross-validation, on the spec's training set

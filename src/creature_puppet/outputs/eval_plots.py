@@ -6,12 +6,16 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..io.files import atomic_write
 
-__all__ = ["METHOD_COLORS", "plot_class_timeline", "plot_footfall", "plot_leg_dof"]
+if TYPE_CHECKING:
+    from ..classify.reliability import Reliability
+
+__all__ = ["METHOD_COLORS", "plot_class_timeline", "plot_footfall", "plot_leg_dof", "plot_reliability"]
 
 #: Line colours of the methods (and the designed cycle).
 METHOD_COLORS: dict[str, str] = {"pose_only": "#1f77b4", "designed_only": "#2ca02c", "hybrid": "#d62728",
@@ -137,3 +141,39 @@ def plot_class_timeline(path: str | Path, truth: Sequence[str], labels: Mapping[
         ax.set_title(title, fontsize=9)
     fig.tight_layout()
     _save(fig, path)
+
+
+def plot_reliability(tables: Mapping[str, Reliability], path: str | Path, *, title: str = "reliability") -> Path:
+    """Draw reliability diagrams (accuracy against mean confidence per bin, one line per table,
+    with the diagonal of perfect calibration) to an image file (``.png``, ``.svg``, ...).
+
+    Parameters
+    ----------
+    tables : name -> Reliability (e.g. one per protocol or per probability method).
+    path : the image file to write.
+
+    Returns
+    -------
+    Path — the file written.
+    """
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(4.5, 4.5), dpi=100)
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot(1, 1, 1)
+    ax.plot([0, 1], [0, 1], color="0.6", linestyle="--", linewidth=1, label="calibrated")
+    for name, r in tables.items():
+        ok = r.count > 0
+        ax.plot(r.confidence[ok], r.accuracy[ok], marker="o", label=f"{name} (ECE {r.ece:.3f})")
+    ax.set_xlim(0, 1)
+    ax.set_ylim(0, 1)
+    ax.set_xlabel("confidence (largest probability)")
+    ax.set_ylabel("accuracy")
+    ax.set_title(title)
+    ax.legend(loc="upper left", fontsize=8)
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    with atomic_write(out, "wb") as f:
+        fig.savefig(f, format=out.suffix.lstrip(".") or "png")
+    return out
