@@ -157,7 +157,32 @@ class _FloatBundle:
         return bytes(self.template)
 
 
-class CreatureOscSink:
+class _OscSink:
+    """What both sinks share: the non-blocking socket, its counters, and one bundle per tick
+    (a subclass defines ``encode(tick) -> bytes`` and ``describe()``)."""
+
+    def __init__(self, host: str, port: int):
+        self._udp = _UdpSender(host, port)
+
+    @property
+    def address(self) -> tuple[str, int]:
+        return self._udp.address
+
+    @property
+    def counters(self) -> dict[str, int]:
+        return {"bundles": self._udp.sent, "send_errors": self._udp.errors, "bytes": self._udp.bytes}
+
+    def encode(self, tick) -> bytes:
+        raise NotImplementedError
+
+    def send(self, tick) -> None:
+        self._udp.send(self.encode(tick))
+
+    def close(self) -> None:
+        self._udp.close()
+
+
+class CreatureOscSink(_OscSink):
     """The creature stream (see the module docstring) to ``host:port``.
 
     Parameters
@@ -167,8 +192,8 @@ class CreatureOscSink:
     """
 
     def __init__(self, model, host: str, port: int):
+        super().__init__(host, port)
         self.names = list(model.character.skeleton.names)
-        self._udp = _UdpSender(host, port)
         self._bones = _FloatBundle("/creature/bone", self.names, 7, len(self.names))
         self._root = _FloatBundle("/creature/root", None, 7, 1)
         self._values = np.zeros((len(self.names), 7))
@@ -176,14 +201,6 @@ class CreatureOscSink:
         self._labels: dict[str, bytes] = {}
         self._tick_head = osc_string("/creature/tick") + osc_string(",if")
         self._vertex_head = osc_string("/creature/vertex") + osc_string(",i")
-
-    @property
-    def address(self) -> tuple[str, int]:
-        return self._udp.address
-
-    @property
-    def counters(self) -> dict[str, int]:
-        return {"bundles": self._udp.sent, "send_errors": self._udp.errors, "bytes": self._udp.bytes}
 
     def describe(self) -> str:
         return f"OSC /creature/* to {self.address[0]}:{self.address[1]} ({len(self.names)} bones per bundle)"
@@ -207,12 +224,6 @@ class CreatureOscSink:
                          struct.pack(">i", len(vertex_msg)), vertex_msg,
                          struct.pack(">i", len(label)), label))
 
-    def send(self, tick) -> None:
-        self._udp.send(self.encode(tick))
-
-    def close(self) -> None:
-        self._udp.close()
-
 
 def vmc_bone_map(model) -> dict[str, str]:
     """The spec's ``[vmc]`` bone map of a model (character joint -> HumanBodyBones name); {} when
@@ -231,7 +242,7 @@ def vmc_bone_map(model) -> dict[str, str]:
     return dict(spec.vmc_bones)
 
 
-class VmcSink:
+class VmcSink(_OscSink):
     """The VMC stream (see the module docstring) of the joints a bone map names.
 
     Parameters
@@ -265,21 +276,13 @@ class VmcSink:
         rp = rest_p[self.joints]
         has = self._anc_slot >= 0
         self._rest_offset = np.where(has[:, None], rp - rp[np.maximum(self._anc_slot, 0)], rp)
-        self._udp = _UdpSender(host, port)
+        super().__init__(host, port)
         self._bones = _FloatBundle("/VMC/Ext/Bone/Pos", self.human_names, 7, len(self.human_names))
         self._root = _FloatBundle("/VMC/Ext/Root/Pos", ["root"], 7, 1)
         self._ok = encode_message("/VMC/Ext/OK", 1)
         self._t_head = osc_string("/VMC/Ext/T") + osc_string(",f")
         self._values = np.zeros((len(self.human_names), 7))
         self._root_values = np.zeros((1, 7))
-
-    @property
-    def address(self) -> tuple[str, int]:
-        return self._udp.address
-
-    @property
-    def counters(self) -> dict[str, int]:
-        return {"bundles": self._udp.sent, "send_errors": self._udp.errors, "bytes": self._udp.bytes}
 
     def describe(self) -> str:
         return f"VMC to {self.address[0]}:{self.address[1]} ({len(self.human_names)} humanoid bones)"
@@ -314,9 +317,3 @@ class VmcSink:
         return b"".join((BUNDLE_TAG, IMMEDIATELY, struct.pack(">i", len(self._ok)), self._ok,
                          struct.pack(">i", len(t_msg)), t_msg, self._root.fill(self._root_values),
                          self._bones.fill(self._values)))
-
-    def send(self, tick) -> None:
-        self._udp.send(self.encode(tick))
-
-    def close(self) -> None:
-        self._udp.close()
