@@ -680,8 +680,9 @@ def test_blender_imports_written_bvh(parsed, performers, tmp_path: Path) -> None
                 )
 
 
-def test_bvh_to_performer_report(parsed, performers) -> None:
-    motion, report = bvh_to_performer(parsed[CMU_TPOSE], return_report=True)
+def test_performer_plan_report(parsed, performers) -> None:
+    plan = plan_performer(parsed[CMU_TPOSE])
+    motion, report = plan.apply(parsed[CMU_TPOSE]), plan.report()
     np.testing.assert_array_equal(motion.positions, performers[CMU_TPOSE].positions)
     assert (report["joint_map"], report["units"], report["scale"], report["up"]) == (
         "cmu_ccbase",

@@ -24,11 +24,12 @@ def bvh_info(path: str | Path, *, joint_map: str | None = None, scale: float | N
     ``units``, ``metres_per_unit``, ``up_axis``, ``joint_map``, ``performer_joints``,
     ``height_m`` (the performer calibration's height).
     """
-    from .bvh import bvh_to_performer, read_bvh
+    from .bvh import plan_performer, read_bvh
 
     path = Path(path)
     bvh = read_bvh(path)
-    motion, report = bvh_to_performer(bvh, joint_map=joint_map, scale=scale, up=up, return_report=True)
+    plan = plan_performer(bvh, joint_map=joint_map, scale=scale, up=up)
+    motion, report = plan.apply(bvh), plan.report()
     return {
         "file": str(path),
         "kind": "bvh",

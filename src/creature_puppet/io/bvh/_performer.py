@@ -6,8 +6,6 @@ from __future__ import annotations
 import os
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Literal, overload
-
 import numpy as np
 
 from ...core.conventions import PERFORMER_JOINTS
@@ -103,53 +101,26 @@ def plan_performer(
     return PerformerPlan(joint_map=jm, joints=joints, indices=idx, conversion=conv, description=text)
 
 
-@overload
-def bvh_to_performer(
-    source: BvhFile | str | os.PathLike,
-    *,
-    joint_map: JointMap | Mapping | str | os.PathLike | None = ...,
-    scale: float | None = ...,
-    up: str | None = ...,
-    return_report: Literal[False] = ...,
-) -> PerformerMotion: ...
-
-
-@overload
-def bvh_to_performer(
-    source: BvhFile | str | os.PathLike,
-    *,
-    joint_map: JointMap | Mapping | str | os.PathLike | None = ...,
-    scale: float | None = ...,
-    up: str | None = ...,
-    return_report: Literal[True],
-) -> tuple[PerformerMotion, dict]: ...
-
-
 def bvh_to_performer(
     source: BvhFile | str | os.PathLike,
     *,
     joint_map: JointMap | Mapping | str | os.PathLike | None = None,
     scale: float | None = None,
     up: str | None = None,
-    return_report: bool = False,
-) -> PerformerMotion | tuple[PerformerMotion, dict]:
+) -> PerformerMotion:
     """A BVH file as the performer's 15 joints.
 
     Parameters
     ----------
     source : BvhFile or path
-    joint_map, scale, up : see :func:`plan_performer`.
-    return_report : bool
-        Also return :meth:`PerformerPlan.report` (what was chosen, for the command line).
+    joint_map, scale, up : see :func:`plan_performer` (whose :class:`PerformerPlan` also says,
+        with :meth:`PerformerPlan.report`, what was chosen: the command line's ``info`` uses it).
 
     Returns
     -------
     PerformerMotion
         positions of shape (n_frames, 15, 3): world positions in metres, Y up, grounded
         (:meth:`PerformerMotion.grounded`); fps and name from the file.
-    report : dict, only with ``return_report=True``
     """
     bvh = _as_bvh(source)
-    plan = plan_performer(bvh, joint_map=joint_map, scale=scale, up=up)
-    motion = plan.apply(bvh)
-    return (motion, plan.report()) if return_report else motion
+    return plan_performer(bvh, joint_map=joint_map, scale=scale, up=up).apply(bvh)

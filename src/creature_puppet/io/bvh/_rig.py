@@ -12,24 +12,25 @@ from ...core.motion import PerformerMotion, SkeletalAnimation
 from ...core.skeleton import Skeleton
 from ._write import write_bvh
 
-#: Joint order of :func:`performer_to_bvh` skeletons (parents first).
-PERFORMER_BVH_ORDER: tuple[str, ...] = (
-    "torso",
-    "neck",
-    "head",
-    "l_shoulder",
-    "l_elbow",
-    "l_hand",
-    "r_shoulder",
-    "r_elbow",
-    "r_hand",
-    "l_hip",
-    "l_knee",
-    "l_foot",
-    "r_hip",
-    "r_knee",
-    "r_foot",
-)
+
+def _depth_first_order() -> tuple[str, ...]:
+    """The performer joints parents first: a depth-first walk from the root (torso), each
+    joint's children in SPEC order."""
+    children: dict[int, list[int]] = {i: [] for i in range(-1, len(PERFORMER_JOINTS))}
+    for i, p in enumerate(PERFORMER_PARENTS):
+        children[int(p)].append(i)
+    order: list[str] = []
+    stack = children[-1][::-1]
+    while stack:
+        j = stack.pop()
+        order.append(PERFORMER_JOINTS[j])
+        stack += children[j][::-1]
+    return tuple(order)
+
+
+#: Joint order of :func:`performer_to_bvh` skeletons (parents first): torso, neck, head,
+#: l_shoulder, l_elbow, l_hand, r_shoulder, ..., r_hip, r_knee, r_foot.
+PERFORMER_BVH_ORDER: tuple[str, ...] = _depth_first_order()
 _PARENT: dict[str, str | None] = {
     n: None if p < 0 else PERFORMER_JOINTS[p]
     for n, p in zip(PERFORMER_JOINTS, PERFORMER_PARENTS, strict=True)
