@@ -16,37 +16,11 @@ What it may import
 """
 
 from ..features.cycles import seamless_cycle
-from .build import GraphOptions, build_motion_graph, build_motion_graph_from_cycles
-from .graph import (
-    GRAPH_FORMAT_VERSION,
-    KIND_BLEND,
-    KIND_NAMES,
-    KIND_ORIGINAL,
-    KIND_SPLICE,
-    MotionGraph,
-    edge_steps,
-    graph_to_json,
-    is_strongly_connected,
-    next_vertex,
-    start_vertex,
-    unit_bounds,
-)
+from . import build, graph
+from .build import *  # noqa: F403 -- the names of build.__all__
+from .graph import *  # noqa: F403 -- the names of graph.__all__
 
-__all__ = [
-    "GRAPH_FORMAT_VERSION",
-    "KIND_BLEND",
-    "KIND_NAMES",
-    "KIND_ORIGINAL",
-    "KIND_SPLICE",
-    "GraphOptions",
-    "MotionGraph",
-    "build_motion_graph",
-    "build_motion_graph_from_cycles",
-    "edge_steps",
-    "graph_to_json",
-    "is_strongly_connected",
-    "next_vertex",
-    "seamless_cycle",
-    "start_vertex",
-    "unit_bounds",
-]
+# each module lists its public names once, in its own __all__; the package re-exports them
+__all__ = ["seamless_cycle"]
+__all__ += build.__all__
+__all__ += graph.__all__
