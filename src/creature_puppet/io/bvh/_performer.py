@@ -6,6 +6,7 @@ from __future__ import annotations
 import os
 from collections.abc import Mapping
 from dataclasses import dataclass
+
 import numpy as np
 
 from ...core.conventions import PERFORMER_JOINTS
