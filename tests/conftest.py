@@ -41,9 +41,8 @@ def manifest(data_root: Path) -> list[dict]:
 @pytest.fixture(scope="session")
 def fox_design(data_root):
     """The Fox spec (examples/fox.toml) loaded on the shared data: a DesignData."""
-    from creature_puppet.config import load_spec
-
     from creature_puppet.assets import load_design_data
+    from creature_puppet.config import load_spec
 
     return load_design_data(load_spec(FOX_SPEC), data_root)
 
