@@ -4,7 +4,8 @@
 ``core`` (and the config types), so it takes the embedded assets as a parameter. This module
 sits above both io/ and :mod:`creature_puppet.demo` and passes :class:`DemoAssets`: use its
 loaders wherever a spec may name ``demo:creature`` or a ``demo:LABEL`` performer clip (the
-command line, training, the evaluation harness and the tests do).
+command line, training, the evaluation harness and the tests do). What does not depend on the
+demo assets (``default_data_root``, ``resolve``, ``DEMO_SCHEME``) is imported from io.assets.
 """
 
 from __future__ import annotations
@@ -16,18 +17,10 @@ from .core.character import Character
 from .core.motion import PerformerMotion
 from .design import DesignData
 from .io import assets as _io_assets
-from .io.assets import DEMO_SCHEME, EmbeddedAssets, default_data_root, resolve
+from .io.assets import DEMO_SCHEME
 
-__all__ = [
-    "DEMO_SCHEME",
-    "DemoAssets",
-    "EmbeddedAssets",
-    "default_data_root",
-    "load_character",
-    "load_design_data",
-    "load_performer",
-    "resolve",
-]
+# the data root, path resolution and the demo: scheme live in creature_puppet.io.assets only
+__all__ = ["DemoAssets", "load_character", "load_design_data", "load_performer"]
 
 
 class DemoAssets:

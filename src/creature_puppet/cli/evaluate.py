@@ -29,12 +29,13 @@ def _protocols(args: argparse.Namespace) -> tuple[tuple[str, ...], list[str] | N
 
 
 def cmd_classify_eval(args: argparse.Namespace) -> int:
-    from ..assets import default_data_root, load_design_data
+    from ..assets import load_design_data
     from ..config import load_spec
     from ..core.errors import InputError
     from ..evaluation.classification import evaluate_classifier, leave_clips_out, leave_one_subject_out
     from ..evaluation.classify_report import format_fold_protocol, format_spec_protocol
     from ..evaluation.data import heldout_clips
+    from ..io.assets import default_data_root
     from ..io.files import plain_json
 
     data_root = Path(args.data_root) if args.data_root else default_data_root()

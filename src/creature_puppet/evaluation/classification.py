@@ -44,7 +44,7 @@ from typing import Any
 
 import numpy as np
 
-from ..assets import default_data_root, load_design_data, resolve
+from ..assets import load_design_data
 from ..classify import (
     NON_CYCLIC,
     MotionClassifier,
@@ -58,6 +58,7 @@ from ..classify import (
 from ..config import PuppetSpec, load_spec
 from ..core.motion import PerformerMotion
 from ..design import DesignData
+from ..io.assets import default_data_root, resolve
 from .data import Truth, heldout_clips, load_manifest
 from .folds import CLIP_FOLDS, clip_folds, natural_key, subject_folds
 

@@ -25,9 +25,9 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
-from ..assets import DEMO_SCHEME, default_data_root
 from ..classify import NON_CYCLIC
 from ..config import PuppetSpec
+from ..io.assets import DEMO_SCHEME, default_data_root
 
 __all__ = [
     "AMBIGUOUS_LABELS",
@@ -59,7 +59,7 @@ def load_manifest(data_root: str | Path | None, *, required: bool = False) -> di
 
     Parameters
     ----------
-    data_root : the shared data folder (default :func:`~creature_puppet.assets.default_data_root`).
+    data_root : the shared data folder (default :func:`~creature_puppet.io.assets.default_data_root`).
     required : raise FileNotFoundError when there is no MANIFEST (default: an empty dict).
     """
     path = Path(data_root if data_root is not None else default_data_root()) / "MANIFEST.json"

@@ -29,11 +29,12 @@ from typing import Any
 
 import numpy as np
 
-from ..assets import DEMO_SCHEME, load_performer
+from ..assets import load_performer
 from ..core.conventions import PERFORMER_INDEX, PERFORMER_ROOT
 from ..core.errors import InputError
 from ..core.geometry import rotate_y
 from ..core.motion import PerformerMotion, heading_from_positions
+from ..io.assets import DEMO_SCHEME
 from .data import LOCOMOTION_LABELS, clip_labels, load_manifest
 
 __all__ = ["DEFAULT_CLIPS", "ClipSpec", "LoadedClip", "join_clips", "load_clip", "parse_clip"]
