@@ -5,8 +5,6 @@ memory."""
 
 from __future__ import annotations
 
-import resource
-import tempfile
 import time
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -14,8 +12,8 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     from .runtime.puppeteer import Performance
 
-# the library is imported by the functions, so that the command's parser (which reads the
-# defaults below) starts without numpy or scikit-learn
+# the library (and tempfile, resource) is imported by the functions, so that the command's parser
+# (which reads the defaults below) starts without numpy or scikit-learn
 
 #: What ``bench`` measures by default: the Fox spec and a CMU walk in none of its clips.
 DEFAULT_SPEC = Path("examples") / "fox.toml"
@@ -46,6 +44,9 @@ def _breakdown(perfs: list[Performance], recognised_every: int) -> dict[str, flo
 def run_bench(spec: str | Path = DEFAULT_SPEC, *, input_clip: str | Path = DEFAULT_INPUT,
               data_root: str | Path | None = None, repeats: int = 5) -> dict:
     """Measure everything ``creature-puppet bench`` reports; returns plain data."""
+    import resource
+    import tempfile
+
     import numpy as np
 
     from .io.assets import resolve

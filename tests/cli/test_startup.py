@@ -28,6 +28,8 @@ def test_help_imports_no_numerics_or_plotting():
     names = imported_modules("--help")
     assert heavy_among(names, HEAVY + ("numpy", "scipy")) == []
     assert "creature_puppet.bench" in names  # the parser reads bench's defaults: imported, and light
+    # the standard library modules only some commands use are imported by those commands
+    assert sorted(names & {"json", "signal", "threading", "tempfile", "resource"}) == []
 
 
 def test_info_on_a_bvh_imports_only_the_bvh_reader(data_root):

@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import argparse
-import json
 
 from .options import add_data_root
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
+    import json
+
     from ..bench import format_bench, run_bench
 
     result = run_bench(args.spec, input_clip=args.input, data_root=args.data_root, repeats=args.repeat)

@@ -4,7 +4,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 
@@ -29,6 +28,8 @@ def _protocols(args: argparse.Namespace) -> tuple[tuple[str, ...], list[str] | N
 
 
 def cmd_classify_eval(args: argparse.Namespace) -> int:
+    import json
+
     from ..assets import load_design_data
     from ..config import load_spec
     from ..core.errors import InputError
@@ -72,6 +73,8 @@ def cmd_classify_eval(args: argparse.Namespace) -> int:
 
 
 def cmd_eval(args: argparse.Namespace) -> int:
+    import json
+
     from ..evaluation import format_table71, run_evaluation, write_report
     from ..io.files import plain_json
 

@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
 from .options import add_performer_options
 
 
 def cmd_info(args: argparse.Namespace) -> int:
+    import json
+
     from ..core.errors import InputError
     from ..io.info import bvh_info, format_info, performer_info
 

@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 
 from .options import add_performer_options
 
 
 def cmd_graph(args: argparse.Namespace) -> int:
+    import json
+
     from ..core.errors import InputError
     from ..graph import graph_to_json
     from ..model import load_model

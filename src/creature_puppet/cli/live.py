@@ -5,10 +5,7 @@ command's sub-parsers."""
 from __future__ import annotations
 
 import argparse
-import json
-import signal
 import sys
-import threading
 from pathlib import Path
 
 from .options import add_performer_options
@@ -42,6 +39,10 @@ def _filter_params(args: argparse.Namespace, model):
 
 
 def cmd_live(args: argparse.Namespace) -> int:
+    import json
+    import signal
+    import threading
+
     from ..io.sources import FileSource, open_source
     from ..model import load_model
     from ..outputs.osc import VMC_PORT, CreatureOscSink, VmcSink, parse_host_port
@@ -114,6 +115,10 @@ def cmd_live(args: argparse.Namespace) -> int:
 
 
 def cmd_send(args: argparse.Namespace) -> int:
+    import json
+    import signal
+    import threading
+
     from ..io.performer import read_performer
     from ..io.sources import parse_udp_url, send_performer
 
