@@ -9,13 +9,20 @@ What lives here
     One package per pipeline stage, imports pointing one way: :mod:`.core` <- :mod:`.io`,
     :mod:`.features` <- :mod:`.mapping`, :mod:`.classify`, :mod:`.graph` <- :mod:`.runtime` <-
     :mod:`.outputs`, :mod:`.evaluation`, :mod:`.cli` (each package's docstring says what it may
-    import; tests/test_layers.py checks it); beside them :mod:`.config` (the puppet spec),
-    :mod:`.model` (the model file), :mod:`.train` (the design phase), :mod:`.bench` and
-    :mod:`.demo` (the embedded demo assets).
+    import; tests/test_layers.py checks it) and :mod:`.demo` (the embedded demo assets: numpy and
+    core only). Beside them, top-level modules that join stages:
+
+    * :mod:`.config` — the puppet spec as frozen dataclasses read from TOML (imports core);
+    * :mod:`.design` — :class:`~.design.DesignData`, a spec with what it names loaded (core,
+      config; the design stages mapping, classify and graph read it);
+    * :mod:`.assets` — the spec loaders of :mod:`.io.assets` with the demo assets (io, demo);
+    * :mod:`.model` — the trained model and its file (mapping, classify, graph, io);
+    * :mod:`.train` — the design phase as one call, spec -> model (every design stage, assets);
+    * :mod:`.bench` — ``creature-puppet bench``'s measurements (train, model, runtime, io).
 
 What it may import
-    The core data types below are re-exported on first use, so ``import creature_puppet`` (and
-    the command line's ``--help``) does not load numpy.
+    :mod:`.core` only, and lazily: the core data types below are re-exported on first use, so
+    ``import creature_puppet`` (and the command line's ``--help``) does not load numpy.
 """
 
 from __future__ import annotations

@@ -15,7 +15,7 @@ What lives here
 What it may import
     Anything in ``creature_puppet``, but only inside the command functions: building the parser
     imports argparse and these modules only, so ``--help`` starts without numpy, scipy,
-    scikit-learn or matplotlib (tests/cli/test_cli.py checks the import set).
+    scikit-learn or matplotlib (tests/cli/test_startup.py checks the import set).
 """
 
 from __future__ import annotations

@@ -19,8 +19,10 @@ What lives here:
   :mod:`.classify_report` (``classify-eval``'s text).
 
 What it may import: every stage below it (``core``, ``io``, ``features``, ``mapping``,
-``classify``, ``graph``, ``runtime``), ``config``, ``model`` and ``train``; ``outputs`` only
-for the report's plots (:func:`write_report`, imported where it draws). Nothing below
+``classify``, ``graph``, ``runtime``), ``config``, ``design``, ``assets``, ``model`` and
+``train``; ``outputs`` only where it is used, inside the functions: the report's plots
+(:func:`write_report`) and the exported animation the foot-skate measure reads
+(:mod:`.measures`). Nothing below
 ``evaluation`` imports it: ``cli`` is its only user.
 
 >>> from creature_puppet.evaluation import run_evaluation, format_table71

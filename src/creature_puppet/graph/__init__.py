@@ -12,7 +12,8 @@ What lives here
 
 What it may import
     numpy, scipy.sparse, and :mod:`creature_puppet.core`, :mod:`creature_puppet.features`,
-    :mod:`creature_puppet.config`. Not io, outputs, evaluation, cli, or any plotting package.
+    :mod:`creature_puppet.config`, :mod:`creature_puppet.design`. Not io, outputs, evaluation,
+    cli, or any plotting package.
 """
 
 from ..features.cycles import seamless_cycle

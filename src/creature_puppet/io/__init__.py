@@ -15,10 +15,14 @@ What lives here:
   embedded-asset provider, which :mod:`creature_puppet.assets` passes.
 * :mod:`~creature_puppet.io.files` — atomic writes and ``plain_json``.
 * :mod:`~creature_puppet.io.info` — the facts ``info`` prints about a file.
+* :mod:`~creature_puppet.io.sources` — live performer sources (a file at its own pace, UDP
+  JSON or OSC frames) and the ``send`` replayer.
+* :mod:`~creature_puppet.io.osc` — OSC 1.0 messages and bundles, encoded and decoded.
 
 Imports: :mod:`creature_puppet.core`, numpy, the standard library, pygltflib (only when
-writing glTF) and the package version; the spec types of :mod:`creature_puppet.config` for
-annotations only. Nothing above (features, mapping, classify, graph, runtime, outputs, demo)
+writing glTF) and the package version; :class:`creature_puppet.design.DesignData` (the
+container :func:`~creature_puppet.io.assets.load_design_data` fills, plain data over core); the
+spec types of :mod:`creature_puppet.config` for annotations only. Nothing above (features, mapping, classify, graph, runtime, outputs, demo)
 is imported here: modules that compose io with those live above it
 (:mod:`creature_puppet.assets`).
 """

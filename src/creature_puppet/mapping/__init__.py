@@ -3,13 +3,14 @@
 What lives here
     :mod:`.feature_mapping` (the feature mapping and its QP, :class:`PoseMapping`), :mod:`.svr`
     (the SVR mapping), :mod:`.design` (pairing the cyclic clips), :mod:`.tags` (DOF tag
-    suggestions), :mod:`.explain` (the mapping as a table).
+    suggestions), :mod:`.explain` (the mapping as a table), :mod:`.protocol` (the interface both
+    pose mappings share: ``columns_read``, ``predict``).
 
 What it may import
     numpy, scipy.sparse, quadprog (the QP), scikit-learn (the SVR, in :mod:`.svr` only),
     :mod:`creature_puppet.core`, :mod:`creature_puppet.features`,
-    :mod:`creature_puppet.config`. Not io, classify, graph, runtime, outputs, evaluation, cli
-    or any plotting package.
+    :mod:`creature_puppet.config`, :mod:`creature_puppet.design`. Not io, classify, graph,
+    runtime, outputs, evaluation, cli or any plotting package.
 """
 
 from .feature_mapping import (

@@ -38,6 +38,11 @@ Modules: ``_units`` (:class:`BvhConversion`, unit and up detection), ``_file``
 (:class:`BvhFile`), ``_parse`` (:func:`read_bvh`, :func:`parse_bvh`), ``_write``
 (:func:`write_bvh`), ``_performer`` (:func:`plan_performer`, :func:`bvh_to_performer`),
 ``_rig`` (:func:`performer_to_bvh`, :func:`write_performer_bvh`).
+
+What it may import: numpy, the standard library, :mod:`creature_puppet.core`,
+:mod:`creature_puppet.io.jointmap` and :mod:`creature_puppet.io.files` (atomic writes); nothing
+else of io (the performer file formats of :mod:`creature_puppet.io.performer` import this
+package, not the other way round).
 """
 
 from ._file import CHANNEL_NAMES, BvhFile

@@ -13,6 +13,9 @@ This module is pure: names, parent indices and positions in, a map out; no file 
 besides the user map file.
 
 Modules: ``_map`` (:class:`JointMap`, built-in and user maps), ``_detect`` (detection).
+
+What it may import: numpy, the standard library (``tomllib``, ``json`` for user maps) and
+:mod:`creature_puppet.core`; no file format of io (the BVH reader imports this package).
 """
 
 from ._detect import DETECTION_ORDER, TORSO_FRACTION, detect_joint_map, find_humanoid_joints
