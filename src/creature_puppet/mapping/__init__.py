@@ -4,7 +4,7 @@ What lives here
     :mod:`.feature_mapping` (the feature mapping and its QP, :class:`PoseMapping`), :mod:`.svr`
     (the SVR mapping), :mod:`.design` (pairing the cyclic clips), :mod:`.tags` (DOF tag
     suggestions), :mod:`.explain` (the mapping as a table), :mod:`.protocol` (the interface both
-    pose mappings share: ``columns_read``, ``predict``).
+    pose mappings share: ``columns_read``, ``predict``, ``predict_columns``).
 
 What it may import
     numpy, scipy.sparse, quadprog (the QP), scikit-learn (the SVR, in :mod:`.svr` only),
