@@ -6,7 +6,9 @@ inside functions and under ``TYPE_CHECKING``: each is a dependency):
 * no import cycle between packages (the top-level modules config, model, train, bench count as
   packages of their own);
 * no reach into another package's private names: ``from X import _name`` or ``X._name`` where X
-  is a module of another package.
+  is a module of another package;
+* no reach into the private attributes of another package's objects: ``obj._name`` (obj not
+  ``self``/``cls``) where ``_name`` is defined only in other packages.
 
 Each test prints every violation it finds, one per line, before it fails.
 """
@@ -220,3 +222,42 @@ def test_no_reach_into_private_names_of_another_package():
             if k == len(chain) - 1 and private(chain[k]) and package_of(mod) != pkg:
                 violations.append(f"{where(module, node.lineno)}: {module} uses {mod}.{chain[k]}")
     assert not violations, report("reaches into another package's private names", sorted(set(violations)))
+
+
+def private_names_defined(module: str) -> set[str]:
+    """The private names ``module`` defines: functions, classes and methods, assignments to a
+    name or to ``self.<name>`` / ``cls.<name>``, and dataclass-style annotated fields."""
+    out = set()
+    for node in ast.walk(tree(module)):
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+            out.add(node.name)
+        elif isinstance(node, (ast.Assign, ast.AnnAssign, ast.AugAssign)):
+            targets = node.targets if isinstance(node, ast.Assign) else [node.target]
+            for t in targets:
+                for sub in ast.walk(t):
+                    if isinstance(sub, ast.Name):
+                        out.add(sub.id)
+                    elif isinstance(sub, ast.Attribute) and isinstance(sub.value, ast.Name) and sub.value.id in ("self", "cls"):
+                        out.add(sub.attr)
+    return {n for n in out if private(n)}
+
+
+def test_no_reach_into_private_attributes_of_another_packages_objects():
+    """``obj._name`` (obj not ``self`` or ``cls``) only for a private name its own package defines:
+    an object of another package is used through its public methods and attributes."""
+    by_package: dict[str, set[str]] = defaultdict(set)
+    for module in modules():
+        by_package[package_of(module)] |= private_names_defined(module)
+    violations = []
+    for module in modules():
+        pkg = package_of(module)
+        for node in ast.walk(tree(module)):
+            if not (isinstance(node, ast.Attribute) and private(node.attr)):
+                continue
+            if isinstance(node.value, ast.Name) and node.value.id in ("self", "cls"):
+                continue
+            owners = sorted(p for p, names in by_package.items() if p != pkg and node.attr in names)
+            if owners and node.attr not in by_package[pkg]:
+                violations.append(f"{where(module, node.lineno)}: {module} uses .{node.attr} of {', '.join(owners)}")
+    assert not violations, report("reaches into private attributes of another package's objects",
+                                  sorted(set(violations)))
