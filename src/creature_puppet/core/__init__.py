@@ -8,6 +8,7 @@ What lives here
     :mod:`.calibration` (:class:`PerformerCalibration`: the performer's height, scale and floor
     origin, computed one way), :mod:`.skeleton`, :mod:`.motion` (performer and character
     motions, DOF tables, resampling), :mod:`.character`, :mod:`.steps` (the designed-step rule),
+    :mod:`.stats` (median and percentile without numpy.ma, for the start-up path),
     :mod:`.errors` (:class:`InputError`). Struct of arrays, batch axes first.
 
 What it may import

@@ -36,6 +36,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .conventions import N_PERFORMER_JOINTS, PERFORMER_INDEX, REFERENCE_HEIGHT_M, UP_AXIS
+from .stats import median, percentile
 
 #: Upright head-joint height over the feet per unit of leg length (hip-knee + knee-foot):
 #: 1.59 / 0.975 on the CMU (iClone CC_Base) rig and 1.30 / 0.801 on the Bandai-Namco rig.
@@ -64,7 +65,7 @@ def upright_height(positions: np.ndarray) -> float:
         thigh = np.linalg.norm(p[:, i[f"{side}_hip"]] - p[:, i[f"{side}_knee"]], axis=-1)
         shank = np.linalg.norm(p[:, i[f"{side}_knee"]] - p[:, i[f"{side}_foot"]], axis=-1)
         legs.append(thigh + shank)
-    return float(LEG_TO_UPRIGHT_HEIGHT * np.median(np.concatenate(legs)))
+    return float(LEG_TO_UPRIGHT_HEIGHT * median(np.concatenate(legs)))
 
 
 def ground_offset(positions: np.ndarray) -> float:
@@ -73,7 +74,7 @@ def ground_offset(positions: np.ndarray) -> float:
     p = np.asarray(positions, dtype=float)
     i = PERFORMER_INDEX
     feet = np.minimum(p[:, i["l_foot"], UP_AXIS], p[:, i["r_foot"], UP_AXIS])
-    return float(np.percentile(feet, 5))
+    return percentile(feet, 5)
 
 
 def reference_scale(height_m: float) -> float:

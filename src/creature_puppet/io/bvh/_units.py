@@ -12,6 +12,7 @@ import numpy as np
 from ...core import quat
 from ...core.conventions import PERFORMER_INDEX
 from ...core.errors import InputError
+from ...core.stats import median
 from ..jointmap import detect_joint_map, get_joint_map
 
 if TYPE_CHECKING:
@@ -93,7 +94,11 @@ def _unit_name(scale: float) -> str:
 
 
 def _sample_frames(n_frames: int, n: int = 64) -> np.ndarray:
-    return np.unique(np.linspace(0, max(n_frames - 1, 0), min(n_frames, n)).round().astype(np.int64))
+    """Up to ``n`` frame indices spread evenly over the clip, increasing, every frame of a shorter
+    clip (not ``np.unique``, which imports numpy.ma: see :mod:`creature_puppet.core.stats`)."""
+    if n_frames <= n:
+        return np.arange(n_frames, dtype=np.int64)
+    return np.linspace(0, n_frames - 1, n).round().astype(np.int64)  # steps over one frame: no repeats
 
 
 def _detect_conversion(bvh: BvhFile, scale: float | None, up: str | None, joint_map) -> BvhConversion:
@@ -125,7 +130,7 @@ def _detect_conversion(bvh: BvhFile, scale: float | None, up: str | None, joint_
                 seg(f"{s}_foot", f"{s}_knee") + seg(f"{s}_knee", f"{s}_hip") + seg(f"{s}_hip", "torso")
                 for s in "lr"
             )
-            chain = float(np.median(legs + seg("torso", "neck") + seg("neck", "head")))
+            chain = median(legs + seg("torso", "neck") + seg("neck", "head"))
             scale, unit = _choose_unit(chain)
             notes.append(
                 f"units: {unit} (the foot-to-head bone chain measures {chain:.4g} file units = "
