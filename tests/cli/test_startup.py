@@ -36,6 +36,7 @@ def test_info_on_a_bvh_imports_only_the_bvh_reader(data_root):
     names = imported_modules("info", str(data_root / "human" / "cmu" / "cmu_07_06_walk.bvh"))
     assert "creature_puppet.io.bvh" in names and "numpy" in names
     assert heavy_among(names, HEAVY + ("numpy.ma",)) == []  # np.median, np.unique would import it
+    assert sorted(names & {"json", "tomllib", "tempfile"}) == []  # --json, user joint maps, writers
     assert heavy_among(names, ("creature_puppet.model", "creature_puppet.mapping", "creature_puppet.classify",
                                "creature_puppet.runtime.puppeteer", "creature_puppet.runtime.stages",
                                "creature_puppet.io.gltf", "scipy")) == []

@@ -9,8 +9,6 @@ from .options import add_performer_options
 
 
 def cmd_info(args: argparse.Namespace) -> int:
-    import json
-
     from ..core.errors import InputError
     from ..io.info import bvh_info, format_info, performer_info
 
@@ -32,7 +30,12 @@ def cmd_info(args: argparse.Namespace) -> int:
         info = performer_info(path)
     else:
         raise InputError(f"unknown file type {suffix!r} (expected .glb, .gltf, .bvh, .json, .csv or .puppet)", path)
-    print(json.dumps(info, indent=2) if args.json else format_info(info))
+    if args.json:
+        import json  # only here: info's start-up is its import set
+
+        print(json.dumps(info, indent=2))
+    else:
+        print(format_info(info))
     return 0
 
 

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import math
 import os
-import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -17,6 +16,8 @@ import numpy as np
 def atomic_write(path: str | Path, mode: str = "w") -> Iterator:
     """Open a temporary file beside ``path``; on success it is flushed, given the permissions a
     plain ``open()`` would give, and moved over ``path``; on error it is removed."""
+    import tempfile  # here: every reader imports this module, only writers need tempfile
+
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)

@@ -3,10 +3,8 @@
 
 from __future__ import annotations
 
-import json
 import os
 import re
-import tomllib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -222,6 +220,9 @@ def load_joint_map(path: str | os.PathLike) -> JointMap:
         Naming the file, and the line and key, for syntax errors, unknown or missing keys and
         values that are not names.
     """
+    import json  # here: reading BVH files with a built-in map needs neither parser
+    import tomllib
+
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8-sig")
