@@ -7,10 +7,10 @@ What lives here
     pose mappings share: ``columns_read``, ``predict``, ``predict_columns``).
 
 What it may import
-    numpy, scipy.sparse, quadprog (the QP), scikit-learn (the SVR, in :mod:`.svr` only),
-    :mod:`creature_puppet.core`, :mod:`creature_puppet.features`,
-    :mod:`creature_puppet.config`, :mod:`creature_puppet.design`. Not io, classify, graph,
-    runtime, outputs, evaluation, cli or any plotting package.
+    numpy, scipy.sparse, quadprog (the QP), scikit-learn (the SVR, in :mod:`.svr` only); of
+    this package :mod:`~creature_puppet.core`, :mod:`~creature_puppet.features`,
+    :mod:`~creature_puppet.config` and :mod:`~creature_puppet.design` (what the design phase
+    reads). Not io, classify, graph, runtime, outputs, evaluation, cli or any plotting package.
 """
 
 from .feature_mapping import (
