@@ -8,7 +8,8 @@ inside functions and under ``TYPE_CHECKING``: each is a dependency):
 * no reach into another package's private names: ``from X import _name`` or ``X._name`` where X
   is a module of another package;
 * no reach into the private attributes of another package's objects: ``obj._name`` (obj not
-  ``self``/``cls``) where ``_name`` is defined only in other packages.
+  ``self``/``cls``) where ``_name`` is defined only in other packages;
+* no source file over 600 lines.
 
 Each test prints every violation it finds, one per line, before it fails.
 """
@@ -261,3 +262,13 @@ def test_no_reach_into_private_attributes_of_another_packages_objects():
                 violations.append(f"{where(module, node.lineno)}: {module} uses .{node.attr} of {', '.join(owners)}")
     assert not violations, report("reaches into private attributes of another package's objects",
                                   sorted(set(violations)))
+
+
+#: The longest a source file may be: a longer one mixes parts that want their own modules.
+MAX_LINES = 600
+
+
+def test_no_source_file_over_600_lines():
+    long = [f"{path.relative_to(SRC.parent)}: {n} lines" for path in modules().values()
+            if (n := len(path.read_text(encoding="utf-8").splitlines())) > MAX_LINES]
+    assert not long, report(f"source files over {MAX_LINES} lines", sorted(long))
