@@ -25,7 +25,7 @@ def test_init_doc_tables_are_what_tag_agreement_gives(data_root):
     """docs/init.md: each creature's leave-one-out table and its summary row, as measured now."""
     from creature_puppet.assets import load_character
     from creature_puppet.config import load_spec
-    from creature_puppet.mapping.tags import format_tag_agreement, tag_agreement
+    from creature_puppet.mapping.tag_agreement import format_tag_agreement, tag_agreement
 
     text = (DOC.parent / "init.md").read_text()
     examples = DOC.parents[1] / "examples"

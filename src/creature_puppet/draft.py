@@ -338,7 +338,8 @@ def draft_spec(character_file: str | Path, *, data_root: str | Path | None = Non
     InputError
         The file cannot be read, or it has no animation.
     """
-    from .assets import default_data_root, load_character
+    from .assets import load_character
+    from .io.assets import default_data_root
     from .mapping.tags import suggest_skeleton_tags
 
     path = Path(character_file)

@@ -28,12 +28,15 @@ def test_help_imports_no_numerics_or_plotting():
     names = imported_modules("--help")
     assert heavy_among(names, HEAVY + ("numpy", "scipy")) == []
     assert "creature_puppet.bench" in names  # the parser reads bench's defaults: imported, and light
+    # the standard library modules only some commands use are imported by those commands
+    assert sorted(names & {"json", "signal", "threading", "tempfile", "resource"}) == []
 
 
 def test_info_on_a_bvh_imports_only_the_bvh_reader(data_root):
     names = imported_modules("info", str(data_root / "human" / "cmu" / "cmu_07_06_walk.bvh"))
     assert "creature_puppet.io.bvh" in names and "numpy" in names
-    assert heavy_among(names, HEAVY) == []
+    assert heavy_among(names, HEAVY + ("numpy.ma",)) == []  # np.median, np.unique would import it
+    assert sorted(names & {"json", "tomllib", "tempfile"}) == []  # --json, user joint maps, writers
     assert heavy_among(names, ("creature_puppet.model", "creature_puppet.mapping", "creature_puppet.classify",
                                "creature_puppet.runtime.puppeteer", "creature_puppet.runtime.stages",
                                "creature_puppet.io.gltf", "scipy")) == []

@@ -58,7 +58,8 @@ def test_groups_are_chains_and_the_output_is_spec_syntax(data_root):
 from dataclasses import replace  # noqa: E402
 
 from creature_puppet.assets import load_character  # noqa: E402
-from creature_puppet.mapping.tags import body_parts, suggest_skeleton_tags, tag_agreement  # noqa: E402
+from creature_puppet.mapping.tag_agreement import tag_agreement  # noqa: E402
+from creature_puppet.mapping.tags import body_parts, suggest_skeleton_tags  # noqa: E402
 
 
 def skeleton(data_root, name):
