@@ -49,9 +49,13 @@ def cmd_live(args: argparse.Namespace) -> int:
     from ..runtime import Puppeteer
     from ..runtime.live import LiveLoop, LiveParameters, format_summary
 
-    model = load_model(args.model)
+    models = [load_model(m) for m in args.model]
+    model = models[0]
+    if len(models) > 1 and args.viewer is None:
+        raise _input_error("several models need --viewer (its model menu switches between them)")
     source = open_source(args.source, joint_map=args.joint_map, scale=args.scale, up=args.up)
     sinks = []
+    viewer = None
     try:
         for target in args.osc or []:
             sinks.append(CreatureOscSink(model, *parse_host_port(target)))
@@ -66,6 +70,13 @@ def cmd_live(args: argparse.Namespace) -> int:
         if height is None and isinstance(source, FileSource):
             height = source.performer_height_m  # as `run` does: a recorded clip is its own calibration
         puppeteer = Puppeteer(model, performer_height_m=height)
+        if args.viewer is not None:
+            from ..outputs.viewer import ViewerSink
+
+            if len(models) > 1:  # the streams and recordings are the first model's: they pause while another drives
+                sinks = [_FirstModelOnly(s, puppeteer) for s in sinks]
+            viewer = ViewerSink(models, port=args.viewer)
+            sinks.append(viewer)
         params = LiveParameters(filter=_filter_params(args, model), hold_after_s=args.hold_after,
                                 restart_after_s=args.restart_after)
     except BaseException:
@@ -74,11 +85,16 @@ def cmd_live(args: argparse.Namespace) -> int:
             s.close()
         raise
     loop = LiveLoop(puppeteer, source, sinks, params=params)
+    if viewer is not None:
+        viewer.attach(loop, [puppeteer] + [Puppeteer(m, performer_height_m=height) for m in models[1:]])
+        for s in loop.sinks:
+            if isinstance(s, _FirstModelOnly):
+                s.loop = loop
     say = (lambda _m: None) if args.quiet else (lambda m: print(m, file=sys.stderr, flush=True))
     if hasattr(source, "address"):
         say(f"listening on udp://{source.address[0]}:{source.address[1]}")
     say(f"{model.name}: {source.describe()}")
-    for s in sinks:
+    for s in loop.sinks:
         say(f"  -> {s.describe()}")
     f = params.filter
     say("  One Euro filter: " + (f"min_cutoff {f.min_cutoff_hz:g} Hz, beta {f.beta:g}, d_cutoff {f.d_cutoff_hz:g} Hz"
@@ -97,9 +113,9 @@ def cmd_live(args: argparse.Namespace) -> int:
         sys.setswitchinterval(switch)
         if previous is not None:
             signal.signal(signal.SIGINT, previous)
-    summary["sinks"] = {type(s).__name__: s.counters for s in sinks}
+    summary["sinks"] = {type(getattr(s, "sink", s)).__name__: s.counters for s in loop.sinks}
     print(format_summary(summary))
-    for s in sinks:
+    for s in loop.sinks:
         for path in getattr(s, "written", []):
             print(f"wrote {path}")
     if args.stats:
@@ -111,6 +127,32 @@ def cmd_live(args: argparse.Namespace) -> int:
             json.dump(doc, fh, indent=1)
         print(f"wrote {args.stats}")
     return 0
+
+
+class _FirstModelOnly:
+    """A sink bound to the first model (OSC, VMC, recorder) that receives only that model's
+    ticks when the viewer switches the loop to another model."""
+
+    def __init__(self, sink, puppeteer):
+        self.sink, self.puppeteer, self.loop = sink, puppeteer, None
+
+    def send(self, tick) -> None:
+        if self.loop is None or self.loop.puppeteer is self.puppeteer:
+            self.sink.send(tick)
+
+    def close(self) -> None:
+        self.sink.close()
+
+    def describe(self) -> str:
+        return self.sink.describe()
+
+    @property
+    def counters(self):
+        return self.sink.counters
+
+    @property
+    def written(self):
+        return getattr(self.sink, "written", [])
 
 
 def cmd_send(args: argparse.Namespace) -> int:
@@ -164,9 +206,14 @@ def register(sub) -> None:
         "to each sink. Stops on Ctrl-C, --duration or the end of a file source, writes the recordings and prints "
         "the counts and latencies.",
     )
-    p.add_argument("model", help="a .puppet model file (creature-puppet train)")
+    p.add_argument("model", nargs="+", help="a .puppet model file (creature-puppet train); with --viewer several, "
+                   "switched in the viewer (streams and recordings follow the first)")
     p.add_argument("--source", required=True, metavar="SRC",
-                   help="file:PATH[?loop=1&speed=1.0] or udp://HOST:PORT (port 0: any free port, printed)")
+                   help="file:PATH[?loop=1&speed=1.0], udp://HOST:PORT (port 0: any free port, printed), "
+                   "camera:INDEX or video:PATH (a webcam or a video through MediaPipe pose: the [video] extra)")
+    p.add_argument("--viewer", nargs="?", type=int, const=8080, metavar="PORT",
+                   help="show the session in the browser at http://127.0.0.1:PORT (default 8080; 0: a free port, "
+                   "printed); needs viser")
     p.add_argument("--osc", action="append", metavar="HOST:PORT",
                    help="send the /creature/* OSC stream there (repeatable)")
     p.add_argument("--vmc", action="append", metavar="HOST[:PORT]",

@@ -45,7 +45,8 @@ from __future__ import annotations
 
 import threading
 import time
-from dataclasses import dataclass, field
+from collections import deque
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -166,6 +167,7 @@ class LiveLoop:
         self.counters: dict[str, int] = dict.fromkeys(self.COUNTERS, 0)
         self.labels: dict[str, int] = {}
         self._stop = threading.Event()
+        self._requests: deque = deque()
         self._last_good = np.zeros((N_PERFORMER_JOINTS, 3))
         self._seen = np.zeros(N_PERFORMER_JOINTS, dtype=bool)
         self._rel = np.zeros((N_PERFORMER_JOINTS, 3))  # each joint's last good offset from the torso
@@ -180,6 +182,25 @@ class LiveLoop:
     def stop(self) -> None:
         """Ask the loop to stop (thread- and signal-safe); :meth:`run` returns after its tick."""
         self._stop.set()
+
+    def request(self, fn) -> None:
+        """Run ``fn()`` on the tick thread before the next frame (thread-safe): how a control
+        (a viewer's button) changes the loop without racing the tick."""
+        self._requests.append(fn)
+
+    def set_filter_enabled(self, enabled: bool) -> None:
+        """Switch the One Euro filter on or off (call on the tick thread: :meth:`request`)."""
+        self.filter.params = replace(self.filter.params, enabled=bool(enabled))
+        self.filter.reset()
+
+    def set_puppeteer(self, puppeteer: Puppeteer) -> None:
+        """Drive another Puppeteer (another model) from the next frame on; its walk starts over
+        (call on the tick thread: :meth:`request`)."""
+        puppeteer.reset()
+        self.puppeteer = puppeteer
+        self.dt = 1.0 / float(puppeteer.model.parameters.fps)
+        self.unit_frames = int(puppeteer.model.parameters.unit_frames)
+        self._restart_stream()
 
     def _restart_stream(self) -> None:
         self._prev_t: float | None = None  # time of the last frame fed to the resampler (real or held)
@@ -207,6 +228,8 @@ class LiveLoop:
                     self.stop_reason = "duration"
                     break
                 wait = min(self.dt, 0.05) if deadline is None else max(0.0, min(self.dt, 0.05, deadline - now))
+                while self._requests:
+                    self._requests.popleft()()
                 frame = src.get(wait)
                 if frame is not None:
                     self._on_frame(frame, time.perf_counter())

@@ -1,0 +1,566 @@
+"""The browser viewer: the performer's skeleton and the skinned creature side by side, live or
+replayed, served by viser on 127.0.0.1.
+
+::
+
+    tick thread:  LiveLoop -> ViewerSink.send(tick)   copies the tick into a one-slot mailbox (never blocks)
+    push thread:  mailbox -> skin the mesh (numpy LBS) -> one batched viser update per frame
+
+Scene (Y up, metres): the performer on the left, the creature on the right, each on its own
+ground grid. With *follow* on (the default) the view follows each figure's travel: the figure
+stays in its half and its grid slides under it; with follow off the figures walk over fixed
+grids and *reset position* brings them back to their marks. The creature is scaled to a
+common size (its longest bind-pose extent 1.8 m) and drawn from the model's own mesh; a
+texture, if the mesh has one, is sampled per face and quantised to a few colours (viser's
+updatable meshes carry one colour each, so the mesh is split into one mesh per colour over
+shared vertices). Over the mesh, the creature's bones are drawn in the colour of what drives
+them: orange where the designed cycle (the motion graph) drives the joint's DOFs, blue where
+the pose mapping does (the per-DOF graph weight of the tick, averaged per joint; in between
+while a fade runs); *x-ray* makes the mesh translucent so the bones show.
+
+Per frame only vertex positions (one array per colour group) and the bone segments are sent,
+in one batched message (``server.atomic()``): LIBRARIES.md measured CPU skinning plus a
+vertex update at ~10x less than per-bone messages. The mesh faces, colours and grids are sent
+once.
+
+The overlay (GUI panel) shows the recognised class and its probability, the graph vertex,
+the body parts driven by the cycle and by the mapping, input and output rates and the
+tick's latency (from the loop's ring); it is refreshed a few times a second. Controls:
+pause (freezes the view; the loop goes on), follow, reset position, x-ray, the One Euro
+filter (live), the model (switch between the models given on the command line), and in a
+replay a timeline scrubber with play.
+"""
+
+from __future__ import annotations
+
+import io
+import threading
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..core.conventions import NON_CYCLIC, PERFORMER_INDEX, PERFORMER_PARENTS
+
+#: The creature's longest bind-pose extent in the view, metres.
+CREATURE_SIZE_M = 1.8
+#: Where the two figures stand (x, metres): performer left, creature right.
+PERFORMER_X = -1.1
+CREATURE_X = 1.1
+#: Colours of the driving overlay: designed cycle (graph) and pose mapping.
+GRAPH_RGB = np.array([235, 120, 20], dtype=float)
+MAPPING_RGB = np.array([30, 110, 220], dtype=float)
+PERFORMER_RGB = (44, 93, 138)
+_TORSO = PERFORMER_INDEX["torso"]
+_PERF_BONES = np.array([(j, p) for j, p in enumerate(PERFORMER_PARENTS) if p >= 0], dtype=np.int64)
+
+
+def texture_face_colors(mesh, n_colors: int = 8) -> tuple[np.ndarray, np.ndarray]:
+    """Colour groups of a mesh's faces from its texture (or its base colour).
+
+    Parameters
+    ----------
+    mesh : SkinnedMesh
+    n_colors : at most this many groups.
+
+    Returns
+    -------
+    group : ndarray of shape (n_faces,), int — the colour group of each face.
+    palette : ndarray of shape (n_groups, 3), uint8 — sRGB colour of each group.
+    """
+    base = np.clip(np.asarray(mesh.base_color[:3], dtype=float), 0, 1)
+    n_faces = mesh.faces.shape[0]
+    if mesh.texture_png is None or mesh.uvs is None or n_faces == 0:
+        return np.zeros(n_faces, dtype=np.int64), (base[None] * 255).astype(np.uint8)
+    from PIL import Image
+
+    img = np.asarray(Image.open(io.BytesIO(mesh.texture_png)).convert("RGB"), dtype=float)
+    h, w = img.shape[:2]
+    uv = mesh.uvs[mesh.faces]  # (F, 3, 2): sample at the corners and the centre, average
+    pts = np.concatenate([uv, uv.mean(axis=1, keepdims=True)], axis=1)
+    u = np.mod(pts[..., 0], 1.0)
+    v = np.mod(pts[..., 1], 1.0)  # glTF: origin top left, as the image rows
+    px = np.clip((u * w).astype(np.int64), 0, w - 1)
+    py = np.clip((v * h).astype(np.int64), 0, h - 1)
+    col = img[py, px].mean(axis=1) * base[None]  # (F, 3)
+    q = Image.fromarray(col.astype(np.uint8)[None]).quantize(colors=max(1, int(n_colors)))
+    group = np.asarray(q, dtype=np.int64)[0]
+    pal = np.asarray(q.getpalette()[: 3 * (group.max() + 1)], dtype=np.uint8).reshape(-1, 3)
+    used, group = np.unique(group, return_inverse=True)
+    return group.reshape(-1), pal[used]
+
+
+class CreatureView:
+    """One model's creature in a viser scene: its mesh (one viser mesh per colour group) and
+    its bones coloured by what drives them. Built once; :meth:`draw` sends vertex positions
+    and bone segments only.
+
+    Parameters
+    ----------
+    server : viser.ViserServer
+    model : PuppetModel
+    name : scene node name (unique per model).
+    """
+
+    def __init__(self, server, model, name: str):
+        from ..core.motion import local_from_dofs
+
+        self.server = server
+        self.model = model
+        self.name = name
+        c = model.character
+        sk = c.skeleton
+        self.parents = np.asarray(sk.parents)
+        rest_lr, rest_lt = local_from_dofs(sk, model.table, np.zeros(model.table.n_dofs))
+        world = c.joint_world_matrices(rest_lr, rest_lt)
+        verts = [m.skin(world) for m in c.meshes] or [world[:, :3, 3]]
+        allv = np.concatenate(verts)
+        lo, hi = allv.min(axis=0), allv.max(axis=0)
+        self.scale = CREATURE_SIZE_M / max(float((hi - lo).max()), 1e-9)
+        self.floor = float(lo[1]) * self.scale
+        # per joint: which DOFs (rotation and translation) average into its driving colour
+        n_j = sk.n_joints
+        counts = np.bincount(model.table.joints, minlength=n_j).astype(float)
+        self._dof_joint = np.asarray(model.table.joints)
+        self._joint_count = np.maximum(counts, 1.0)
+        self._has_dofs = counts > 0
+        self._bones = np.array([(j, p) for j, p in enumerate(self.parents) if p >= 0], dtype=np.int64)
+        self.root = server.scene.add_frame(name, show_axes=False, position=(CREATURE_X, -self.floor, 0.0))
+        self.groups = []
+        for k, mesh in enumerate(c.meshes):
+            group, pal = texture_face_colors(mesh)
+            for g in range(pal.shape[0]):
+                faces = mesh.faces[group == g]
+                used, inv = np.unique(faces.reshape(-1), return_inverse=True)
+                h = server.scene.add_mesh_simple(f"{name}/mesh{k}_{g}", verts[k][used] * self.scale,
+                                                 inv.reshape(-1, 3), color=tuple(int(x) for x in pal[g]),
+                                                 side="double", opacity=None)
+                self.groups.append((k, used, h))
+        seg = self._segments(world)
+        self.bones = server.scene.add_line_segments(f"{name}/bones", seg, colors=np.broadcast_to(
+            MAPPING_RGB.astype(np.uint8), seg.shape).copy(), thickness=4.0,
+            thickness_units="screen")
+        self.grid = server.scene.add_grid(f"{name}_grid", width=2.0, height=2.0, plane="xz", cell_size=0.25,
+                                          section_size=1.0, position=(CREATURE_X, 0.0, 0.0))
+        self.xray = False
+
+    def _segments(self, world: np.ndarray) -> np.ndarray:
+        p = world[:, :3, 3] * self.scale
+        return np.stack([p[self._bones[:, 1]], p[self._bones[:, 0]]], axis=1).astype(np.float32)
+
+    def joint_graph_weight(self, from_graph: np.ndarray) -> np.ndarray:
+        """Per joint (n_joints,): the mean graph weight of its DOFs; a joint without DOFs takes its parent's."""
+        w = np.bincount(self._dof_joint, weights=np.asarray(from_graph, dtype=float),
+                        minlength=self.parents.size) / self._joint_count
+        for j, p in enumerate(self.parents):  # parents come first in the skeleton order
+            if not self._has_dofs[j] and p >= 0:
+                w[j] = w[p]
+        return w
+
+    def set_visible(self, visible: bool) -> None:
+        self.root.visible = visible
+        self.grid.visible = visible
+
+    def set_xray(self, on: bool) -> None:
+        self.xray = bool(on)
+        for _, _, h in self.groups:
+            h.opacity = 0.45 if on else None
+
+    def draw(self, local_rotations: np.ndarray, local_translations: np.ndarray, root_position: np.ndarray,
+             from_graph: np.ndarray, travel_origin: np.ndarray | None) -> None:
+        """Pose the creature; ``travel_origin`` None follows the root (the grid slides), else the
+        root travel is shown relative to that point (character units)."""
+        c = self.model.character
+        world = c.joint_world_matrices(local_rotations, local_translations)
+        s = self.scale
+        skinned = [(m.skin(world) * s).astype(np.float32) for m in c.meshes]
+        for k, used, h in self.groups:
+            h.vertices = skinned[k][used]
+        self.bones.points = self._segments(world)
+        w = self.joint_graph_weight(from_graph)[self._bones[:, 0]]
+        rgb = (w[:, None] * GRAPH_RGB + (1 - w[:, None]) * MAPPING_RGB).astype(np.uint8)
+        self.bones.colors = np.repeat(rgb[:, None, :], 2, axis=1)
+        root = np.asarray(root_position, dtype=float) * s
+        origin = root if travel_origin is None else np.asarray(travel_origin, dtype=float) * s
+        self.root.position = (CREATURE_X - origin[0], -self.floor, -origin[2])
+        # the grid stays put in the creature's world, snapped to whole cells under the view
+        cell = 1.0
+        self.grid.position = (CREATURE_X - origin[0] + np.round(origin[0] / cell) * cell, 0.0,
+                              -origin[2] + np.round(origin[2] / cell) * cell)
+
+    def driving_text(self, from_graph: np.ndarray) -> tuple[str, str]:
+        """Names of the joints driven by the cycle and by the mapping (active joints only)."""
+        w = self.joint_graph_weight(from_graph)
+        names = self.model.character.skeleton.names
+        active = np.zeros(self.parents.size, dtype=bool)
+        active[self._dof_joint[self.model.table.active]] = True
+        g = [names[j] for j in np.flatnonzero(active & (w > 0.5))]
+        m = [names[j] for j in np.flatnonzero(active & (w <= 0.5))]
+        return _short(g), _short(m)
+
+
+def _short(names: list[str], n: int = 6) -> str:
+    if not names:
+        return "none"
+    return ", ".join(names[:n]) + (f" (+{len(names) - n})" if len(names) > n else "")
+
+
+class PerformerView:
+    """The performer's 15-joint skeleton on its own ground grid (left half)."""
+
+    def __init__(self, server):
+        seg = np.zeros((len(_PERF_BONES), 2, 3), dtype=np.float32)
+        self.root = server.scene.add_frame("/performer", show_axes=False, position=(PERFORMER_X, 0.0, 0.0))
+        self.lines = server.scene.add_line_segments("/performer/bones", seg, colors=PERFORMER_RGB, thickness=0.035)
+        self.joints = server.scene.add_point_cloud("/performer/joints", np.zeros((15, 3), dtype=np.float32),
+                                                   colors=PERFORMER_RGB, point_size=0.07, point_shape="circle")
+        self.grid = server.scene.add_grid("/performer_grid", width=2.0, height=2.0, plane="xz", cell_size=0.25,
+                                          section_size=1.0, position=(PERFORMER_X, 0.0, 0.0))
+
+    def draw(self, performer: np.ndarray, travel_origin: np.ndarray | None) -> None:
+        p = np.asarray(performer, dtype=float)
+        foot = min(p[11, 1], p[14, 1])
+        q = (p - np.array([0.0, foot, 0.0])).astype(np.float32)
+        self.lines.points = np.stack([q[_PERF_BONES[:, 1]], q[_PERF_BONES[:, 0]]], axis=1)
+        self.joints.points = q
+        origin = p[_TORSO] if travel_origin is None else np.asarray(travel_origin, dtype=float)
+        self.root.position = (PERFORMER_X - origin[0], 0.0, -origin[2])
+        self.grid.position = (PERFORMER_X - origin[0] + np.round(origin[0]), 0.0, -origin[2] + np.round(origin[2]))
+
+
+@dataclass
+class ViewFrame:
+    """What one viewer frame draws (copies, owned by the viewer)."""
+
+    local_rotations: np.ndarray
+    local_translations: np.ndarray
+    root_position: np.ndarray
+    performer: np.ndarray
+    from_graph: np.ndarray
+    label: str = NON_CYCLIC
+    proba: float | None = None
+    vertex: int = -1
+    time_s: float = 0.0
+
+
+class Viewer:
+    """The viser server, the scene (one :class:`CreatureView` per model, one :class:`PerformerView`)
+    and the overlay; :meth:`draw` draws a :class:`ViewFrame` in one batched update.
+
+    Parameters
+    ----------
+    models : list of PuppetModel — the first is shown first.
+    port : TCP port on 127.0.0.1 (0: a free one).
+    """
+
+    def __init__(self, models, *, port: int = 0, title: str = "creature-puppet"):
+        import viser
+
+        if port == 0:
+            port = _free_port()
+        self.models = list(models)
+        self.server = viser.ViserServer(host="127.0.0.1", port=int(port), verbose=False)
+        self.port = self.server.get_port()
+        s = self.server
+        s.scene.set_up_direction("+y")
+        s.initial_camera.position = (0.0, 1.4, 3.9)
+        s.initial_camera.look_at = (0.0, 0.65, 0.0)
+        s.initial_camera.up = (0.0, 1.0, 0.0)
+        s.gui.configure_theme(control_width="medium", show_logo=False)
+        self.performer = PerformerView(s)
+        self.creatures = [CreatureView(s, m, f"/creature{k}") for k, m in enumerate(self.models)]
+        self.active = 0
+        for k, cv in enumerate(self.creatures):
+            cv.set_visible(k == 0)
+        self.title = title
+        self.overlay = s.gui.add_markdown(f"**{title}**")
+        self.pause = s.gui.add_checkbox("pause", False, hint="freeze the view (the puppetry goes on)")
+        self.follow = s.gui.add_checkbox("follow", True, hint="keep the figures in view; the floor slides")
+        self.xray = s.gui.add_checkbox("x-ray", True, hint="translucent mesh: see the bones' driving colours")
+        self.reset = s.gui.add_button("reset position")
+        self.model_menu = s.gui.add_dropdown("model", tuple(f"{k}: {m.name}" for k, m in enumerate(self.models)))
+        self._origin_creature: np.ndarray | None = None
+        self._origin_performer: np.ndarray | None = None
+        self._last: ViewFrame | None = None
+        self.frames_drawn = 0
+        self.xray.on_update(lambda _e: self._set_xray(self.xray.value))
+        self.reset.on_click(lambda _e: self._reset())
+        self._set_xray(True)
+
+    def _set_xray(self, on: bool) -> None:
+        for cv in self.creatures:
+            cv.set_xray(on)
+
+    def _reset(self) -> None:
+        f = self._last
+        if f is not None:
+            self._origin_creature = np.asarray(f.root_position, dtype=float).copy()
+            self._origin_performer = np.asarray(f.performer[_TORSO], dtype=float).copy()
+
+    def show_model(self, index: int) -> None:
+        """Show model ``index`` (the scene of the others stays, hidden)."""
+        self.active = int(index)
+        for k, cv in enumerate(self.creatures):
+            cv.set_visible(k == self.active)
+
+    def draw(self, f: ViewFrame) -> None:
+        """Draw one frame (batched into one websocket message)."""
+        self._last = f
+        follow = self.follow.value
+        if self._origin_creature is None:
+            self._reset()
+        cv = self.creatures[self.active]
+        with self.server.atomic():
+            cv.draw(f.local_rotations, f.local_translations, f.root_position, f.from_graph,
+                    None if follow else self._origin_creature)
+            self.performer.draw(f.performer, None if follow else self._origin_performer)
+        self.frames_drawn += 1
+
+    def overlay_text(self, f: ViewFrame, extra: str = "") -> str:
+        cv = self.creatures[self.active]
+        g, m = cv.driving_text(f.from_graph)
+        p = "" if f.proba is None else f" ({f.proba:.0%})"
+        return (f"**{cv.model.name}** · **{f.label}**{p} · vertex {f.vertex}  \n"
+                f"<span style='color:#eb7814'>■ cycle</span>: {g}  \n"
+                f"<span style='color:#1e6edc'>■ mapping</span>: {m}  \n" + extra)
+
+    def set_overlay(self, text: str) -> None:
+        self.overlay.content = text
+
+    def close(self) -> None:
+        self.server.stop()
+
+
+def _free_port() -> int:
+    import socket
+
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _proba_of(state) -> float | None:
+    if state.proba is None or not state.classes or state.label not in state.classes:
+        return None
+    return float(state.proba[state.classes.index(state.label)])
+
+
+class ViewerSink:
+    """A live-loop sink that shows the session in the browser (see the module docs).
+
+    :meth:`send` (the tick thread) copies the tick into a one-slot mailbox and returns; a push
+    thread draws the newest tick at most ``max_hz`` times a second (a slow browser never
+    backs up the loop: ticks in between are skipped and counted).
+
+    Parameters
+    ----------
+    models : list of PuppetModel — the first is the one the loop starts with.
+    port : TCP port on 127.0.0.1 (0: a free one; :attr:`port` tells).
+    max_hz : the push thread's rate cap.
+    overlay_hz : overlay refreshes per second.
+
+    Attributes
+    ----------
+    counters : dict — ``ticks`` (sent to the sink), ``pushed`` (frames drawn), ``skipped``.
+    """
+
+    def __init__(self, models, *, port: int = 0, max_hz: float = 60.0, overlay_hz: float = 4.0):
+        self.viewer = Viewer(models, port=port, title="creature-puppet live")
+        self.port = self.viewer.port
+        self.max_hz = float(max_hz)
+        self.overlay_hz = float(overlay_hz)
+        self.counters = {"ticks": 0, "pushed": 0, "skipped": 0}
+        self.loop = None
+        self.puppeteers = None
+        self._slot: ViewFrame | None = None
+        self._lock = threading.Lock()
+        self._new = threading.Event()
+        self._stop = threading.Event()
+        self._rates = {"t": time.perf_counter(), "frames_in": 0, "ticks": 0, "in_hz": 0.0, "out_hz": 0.0}
+        self.filter_box = self.viewer.server.gui.add_checkbox("One Euro filter", True)
+        self.filter_box.on_update(lambda _e: self._request_filter(self.filter_box.value))
+        self.viewer.model_menu.on_update(lambda _e: self._request_model(self.viewer.model_menu.value))
+        self._thread = threading.Thread(target=self._push, name="viewer-push", daemon=True)
+        self._thread.start()
+
+    def attach(self, loop, puppeteers=None) -> None:
+        """Connect the controls to a :class:`~creature_puppet.runtime.live.LiveLoop` (the filter,
+        the rates, the latency) and, for the model menu, one Puppeteer per model."""
+        self.loop = loop
+        self.puppeteers = puppeteers
+        self.filter_box.value = bool(loop.filter.params.enabled)
+
+    def _request_filter(self, on: bool) -> None:
+        loop = self.loop
+        if loop is not None:
+            loop.request(lambda: loop.set_filter_enabled(on))
+
+    def _request_model(self, value: str) -> None:
+        k = int(value.split(":", 1)[0])
+        loop, pups = self.loop, self.puppeteers
+        if loop is None or not pups or k >= len(pups) or pups[k] is loop.puppeteer:
+            return
+
+        def switch():
+            loop.set_puppeteer(pups[k])
+            with self._lock:
+                self._slot = None
+            self.viewer.show_model(k)
+
+        loop.request(switch)
+
+    def describe(self) -> str:
+        return f"viewer on http://127.0.0.1:{self.port}"
+
+    def send(self, tick) -> None:
+        """Keep the tick (copies); never blocks on the browser."""
+        st = tick.state
+        f = ViewFrame(tick.local_rotations.copy(), tick.local_translations.copy(), np.array(st.root_position),
+                      np.array(tick.performer), np.array(st.from_graph), st.label, _proba_of(st), int(st.vertex),
+                      float(tick.source_time_s))
+        with self._lock:
+            if self._slot is not None:
+                self.counters["skipped"] += 1
+            self._slot = f
+        self.counters["ticks"] += 1
+        self._new.set()
+
+    def _latency_text(self) -> str:
+        loop = self.loop
+        if loop is None:
+            return ""
+        now = time.perf_counter()
+        r = self._rates
+        dt = now - r["t"]
+        if dt >= 0.5:
+            fi, tk = loop.counters["frames_in"], loop.counters["ticks"]
+            r["in_hz"], r["out_hz"] = (fi - r["frames_in"]) / dt, (tk - r["ticks"]) / dt
+            r.update(t=now, frames_in=fi, ticks=tk)
+        ring = loop.ring
+        last = ring.data[:, (ring.count - 1) % ring.size] if ring.count else np.full(len(ring.NAMES), np.nan)
+        lat = dict(zip(ring.NAMES, last * 1e3, strict=True))
+
+        def ms(v):
+            return "–" if not np.isfinite(v) else f"{v:.2f}"
+
+        return (f"in {r['in_hz']:.0f} Hz · out {r['out_hz']:.0f} Hz · view {self.counters['pushed']} frames  \n"
+                f"latency {ms(lat['latency'])} ms (compute {ms(lat['compute'])}, queue {ms(lat['queue'])}) · "
+                f"filter {'on' if loop.filter.params.enabled else 'off'}")
+
+    def _push(self) -> None:
+        period = 1.0 / self.max_hz
+        next_overlay = 0.0
+        while not self._stop.is_set():
+            if not self._new.wait(0.1):
+                continue
+            self._new.clear()
+            with self._lock:
+                f, self._slot = self._slot, None
+            if f is None or self.viewer.pause.value:
+                continue
+            t0 = time.perf_counter()
+            try:
+                self.viewer.draw(f)
+                self.counters["pushed"] += 1
+                if t0 >= next_overlay:
+                    self.viewer.set_overlay(self.viewer.overlay_text(f, self._latency_text()))
+                    next_overlay = t0 + 1.0 / self.overlay_hz
+            except Exception:  # a client that went away mid-message: keep serving the others
+                if self._stop.is_set():
+                    break
+            spent = time.perf_counter() - t0
+            if spent < period:
+                self._stop.wait(period - spent)
+
+    def close(self) -> None:
+        """Stop the push thread and the server."""
+        self._stop.set()
+        self._new.set()
+        self._thread.join(timeout=2.0)
+        self.viewer.close()
+
+
+def replay_frames(model, perf) -> list[ViewFrame]:
+    """A :class:`~creature_puppet.runtime.Performance` as viewer frames."""
+    from ..core.motion import local_from_dofs
+    from ..runtime.puppeteer import apply_root_motion
+
+    sk = model.character.skeleton
+    lr, lt = local_from_dofs(sk, model.table, perf.dofs)
+    lr, lt = apply_root_motion(sk.parents, lr, lt, perf.root_position, perf.root_yaw)
+    return [ViewFrame(lr[k], lt[k], perf.root_position[k], perf.performer[k], perf.from_graph[k], perf.labels[k],
+                      None, int(perf.vertices[k]), k / perf.fps) for k in range(perf.n_ticks)]
+
+
+class ReplayViewer:
+    """Replay recorded performances (one per model) with a timeline scrubber.
+
+    Parameters
+    ----------
+    models : list of PuppetModel
+    takes : list of list of ViewFrame — the frames of each model's performance (same length
+        not required).
+    fps : playback rate (the runtime's internal rate).
+    port : TCP port on 127.0.0.1 (0: a free one).
+    """
+
+    def __init__(self, models, takes, *, fps: float, port: int = 0):
+        self.viewer = Viewer(models, port=port, title="creature-puppet view")
+        self.port = self.viewer.port
+        self.takes = takes
+        self.fps = float(fps)
+        g = self.viewer.server.gui
+        n = max(len(takes[0]), 1)
+        self.play = g.add_checkbox("play", True)
+        self.speed = g.add_slider("speed", min=0.1, max=2.0, step=0.1, initial_value=1.0)
+        self.timeline = g.add_slider("frame", min=0, max=n - 1, step=1, initial_value=0)
+        self.frame = 0
+        self._scrubbed = threading.Event()
+        self.timeline.on_update(lambda _e: self._on_scrub())
+        self.viewer.model_menu.on_update(lambda _e: self._on_model())
+        self._stop = threading.Event()
+        self.counters = {"pushed": 0}
+
+    def _on_scrub(self) -> None:
+        if int(self.timeline.value) != self.frame:
+            self.frame = int(self.timeline.value)
+            self._scrubbed.set()
+
+    def _on_model(self) -> None:
+        k = int(self.viewer.model_menu.value.split(":", 1)[0])
+        self.viewer.show_model(k)
+        n = max(len(self.takes[k]), 1)
+        self.timeline.max = n - 1
+        self.frame = min(self.frame, n - 1)
+        self._scrubbed.set()
+
+    def run(self, duration_s: float | None = None) -> None:
+        """Play until :meth:`stop` (or ``duration_s``); loops at the end."""
+        t_end = None if duration_s is None else time.perf_counter() + duration_s
+        acc = 0.0
+        last = time.perf_counter()
+        while not self._stop.is_set() and (t_end is None or time.perf_counter() < t_end):
+            now = time.perf_counter()
+            take = self.takes[self.viewer.active]
+            if self.play.value and not self.viewer.pause.value:
+                acc += (now - last) * float(self.speed.value) * self.fps
+                steps = int(acc)
+                acc -= steps
+                if steps:
+                    self.frame = (self.frame + steps) % len(take)
+                    self.timeline.value = self.frame
+            last = now
+            f = take[min(self.frame, len(take) - 1)]
+            self.viewer.draw(f)
+            self.counters["pushed"] += 1
+            if self.counters["pushed"] % 8 == 1 or self._scrubbed.is_set():
+                self.viewer.set_overlay(self.viewer.overlay_text(
+                    f, f"frame {self.frame} / {len(take) - 1} · {f.time_s:.2f} s"))
+            self._scrubbed.clear()
+            self._stop.wait(max(0.0, 1.0 / self.fps - (time.perf_counter() - now)))
+
+    def stop(self) -> None:
+        self._stop.set()
+
+    def close(self) -> None:
+        self.viewer.close()
