@@ -33,6 +33,7 @@ replay a timeline scrubber with play.
 
 from __future__ import annotations
 
+import contextlib
 import io
 import threading
 import time
@@ -51,6 +52,9 @@ CREATURE_X = 1.1
 GRAPH_RGB = np.array([235, 120, 20], dtype=float)
 MAPPING_RGB = np.array([30, 110, 220], dtype=float)
 PERFORMER_RGB = (44, 93, 138)
+#: Each figure's ground grid: its side and cell, metres (side + cell < the figures' distance).
+GRID_M = 1.9
+GRID_CELL_M = 0.25
 _TORSO = PERFORMER_INDEX["torso"]
 _PERF_BONES = np.array([(j, p) for j, p in enumerate(PERFORMER_PARENTS) if p >= 0], dtype=np.int64)
 
@@ -138,10 +142,10 @@ class CreatureView:
                 self.groups.append((k, used, h))
         seg = self._segments(world)
         self.bones = server.scene.add_line_segments(f"{name}/bones", seg, colors=np.broadcast_to(
-            MAPPING_RGB.astype(np.uint8), seg.shape).copy(), thickness=4.0,
+            MAPPING_RGB.astype(np.uint8), seg.shape).copy(), thickness=6.0,
             thickness_units="screen")
-        self.grid = server.scene.add_grid(f"{name}_grid", width=2.0, height=2.0, plane="xz", cell_size=0.25,
-                                          section_size=1.0, position=(CREATURE_X, 0.0, 0.0))
+        self.grid = server.scene.add_grid(f"{name}_grid", width=GRID_M, height=GRID_M, plane="xz", cell_size=GRID_CELL_M,
+                                          section_size=GRID_CELL_M, position=(CREATURE_X, 0.0, 0.0))
         self.xray = False
 
     def _segments(self, world: np.ndarray) -> np.ndarray:
@@ -164,7 +168,7 @@ class CreatureView:
     def set_xray(self, on: bool) -> None:
         self.xray = bool(on)
         for _, _, h in self.groups:
-            h.opacity = 0.45 if on else None
+            h.opacity = 0.4 if on else None
 
     def draw(self, local_rotations: np.ndarray, local_translations: np.ndarray, root_position: np.ndarray,
              from_graph: np.ndarray, travel_origin: np.ndarray | None) -> None:
@@ -183,10 +187,7 @@ class CreatureView:
         root = np.asarray(root_position, dtype=float) * s
         origin = root if travel_origin is None else np.asarray(travel_origin, dtype=float) * s
         self.root.position = (CREATURE_X - origin[0], -self.floor, -origin[2])
-        # the grid stays put in the creature's world, snapped to whole cells under the view
-        cell = 1.0
-        self.grid.position = (CREATURE_X - origin[0] + np.round(origin[0] / cell) * cell, 0.0,
-                              -origin[2] + np.round(origin[2] / cell) * cell)
+        self.grid.position = _grid_position(CREATURE_X, origin)
 
     def driving_text(self, from_graph: np.ndarray) -> tuple[str, str]:
         """Names of the joints driven by the cycle and by the mapping (active joints only)."""
@@ -197,6 +198,13 @@ class CreatureView:
         g = [names[j] for j in np.flatnonzero(active & (w > 0.5))]
         m = [names[j] for j in np.flatnonzero(active & (w <= 0.5))]
         return _short(g), _short(m)
+
+
+def _grid_position(x: float, origin: np.ndarray) -> tuple[float, float, float]:
+    """A figure's grid stays put in the figure's world, snapped to whole cells under the view,
+    so it slides by the travel and never leaves its half."""
+    snap = np.round(origin[[0, 2]] / GRID_CELL_M) * GRID_CELL_M
+    return (x - origin[0] + snap[0], 0.0, -origin[2] + snap[1])
 
 
 def _short(names: list[str], n: int = 6) -> str:
@@ -214,8 +222,8 @@ class PerformerView:
         self.lines = server.scene.add_line_segments("/performer/bones", seg, colors=PERFORMER_RGB, thickness=0.035)
         self.joints = server.scene.add_point_cloud("/performer/joints", np.zeros((15, 3), dtype=np.float32),
                                                    colors=PERFORMER_RGB, point_size=0.07, point_shape="circle")
-        self.grid = server.scene.add_grid("/performer_grid", width=2.0, height=2.0, plane="xz", cell_size=0.25,
-                                          section_size=1.0, position=(PERFORMER_X, 0.0, 0.0))
+        self.grid = server.scene.add_grid("/performer_grid", width=GRID_M, height=GRID_M, plane="xz",
+                                          cell_size=GRID_CELL_M, section_size=GRID_CELL_M, position=(PERFORMER_X, 0.0, 0.0))
 
     def draw(self, performer: np.ndarray, travel_origin: np.ndarray | None) -> None:
         p = np.asarray(performer, dtype=float)
@@ -225,7 +233,7 @@ class PerformerView:
         self.joints.points = q
         origin = p[_TORSO] if travel_origin is None else np.asarray(travel_origin, dtype=float)
         self.root.position = (PERFORMER_X - origin[0], 0.0, -origin[2])
-        self.grid.position = (PERFORMER_X - origin[0] + np.round(origin[0]), 0.0, -origin[2] + np.round(origin[2]))
+        self.grid.position = _grid_position(PERFORMER_X, origin)
 
 
 @dataclass
@@ -259,7 +267,8 @@ class Viewer:
         if port == 0:
             port = _free_port()
         self.models = list(models)
-        self.server = viser.ViserServer(host="127.0.0.1", port=int(port), verbose=False)
+        with contextlib.redirect_stdout(io.StringIO()):  # viser prints a banner whatever `verbose` says
+            self.server = viser.ViserServer(host="127.0.0.1", port=int(port), verbose=False)
         self.port = self.server.get_port()
         s = self.server
         s.scene.set_up_direction("+y")
@@ -328,7 +337,8 @@ class Viewer:
         self.overlay.content = text
 
     def close(self) -> None:
-        self.server.stop()
+        with contextlib.redirect_stdout(io.StringIO()):
+            self.server.stop()
 
 
 def _free_port() -> int:

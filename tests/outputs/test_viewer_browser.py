@@ -1,0 +1,155 @@
+"""The browser viewer of a running ``live`` session, seen in headless Chromium (Playwright):
+both figures are drawn in their halves, they move, and the page receives the frames the server
+pushes. One live session fed by ``send`` at 120 Hz; the screenshots, the frame counts and the
+loop's latency summary are kept in the test's tmp directory (``viewer_*.png``, ``viewer_rates.json``)."""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+#: Chromium flags known to work on this kind of machine (no GPU, closed network).
+CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+                 "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+#: Counts the animation frames the page draws (websocket messages are counted by Playwright: viser's
+#: client reads its socket in a web worker).
+COUNTERS_JS = """
+window.__cp = {raf: 0};
+const tick = () => { window.__cp.raf += 1; requestAnimationFrame(tick); };
+requestAnimationFrame(tick);
+"""
+
+
+def _chromium() -> str:
+    path = shutil.which("chromium") or "/usr/bin/chromium"
+    if not Path(path).is_file():
+        pytest.fail("chromium is not installed: run `make test` (Debian: apt-get install chromium)")
+    return path
+
+
+def _wait_line(proc, pattern: str, lines: list[str], timeout_s: float = 60.0) -> re.Match:
+    end = time.monotonic() + timeout_s
+    rx = re.compile(pattern)
+    while time.monotonic() < end:
+        line = proc.stderr.readline()
+        if not line:
+            if proc.poll() is not None:
+                break
+            continue
+        lines.append(line)
+        m = rx.search(line)
+        if m:
+            return m
+    raise AssertionError(f"no line matching {pattern!r}:\n" + "".join(lines)[-3000:])
+
+
+def _performer_mask(img: np.ndarray) -> np.ndarray:
+    """Pixels of the performer's skeleton colour (44, 93, 138), shaded."""
+    r, g, b = (img[..., k].astype(int) for k in range(3))
+    return (b > r + 40) & (b > g + 15) & (b < 200)
+
+
+def _creature_mask(img: np.ndarray) -> np.ndarray:
+    """Pixels of the Fox's fur (orange / brown: red well over blue)."""
+    r, g, b = (img[..., k].astype(int) for k in range(3))
+    return (r > b + 50) & (r > g + 10)
+
+
+@pytest.mark.external
+def test_viewer_shows_both_figures_moving_in_chromium(fox_model_path, data_root, tmp_path):
+    from PIL import Image
+    from playwright.sync_api import sync_playwright
+
+    chromium = _chromium()
+    env = {**os.environ, "PYTHONPATH": str(REPO / "src") + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    stats = tmp_path / "stats.json"
+    live = subprocess.Popen([sys.executable, "-m", "creature_puppet.cli", "live", str(fox_model_path), "--source",
+                             "udp://127.0.0.1:0", "--viewer", "0", "--duration", "40", "--stats", str(stats)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    send = None
+    log: list[str] = []
+    try:
+        udp = _wait_line(live, r"listening on udp://127\.0\.0\.1:(\d+)", log).group(1)
+        port = int(_wait_line(live, r"viewer on http://127\.0\.0\.1:(\d+)", log).group(1))
+        clip = data_root / "human/bandai/dataset-2_walk_active_002.bvh"
+        send = subprocess.Popen([sys.executable, "-m", "creature_puppet.cli", "send", str(clip), "--to",
+                                 f"udp://127.0.0.1:{udp}", "--rate", "120", "--loop", "--duration", "40"],
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+        with sync_playwright() as pw:
+            browser = pw.chromium.launch(executable_path=chromium, args=CHROMIUM_ARGS)
+            try:
+                page = browser.new_page(viewport={"width": 1280, "height": 720})
+                page.add_init_script(COUNTERS_JS)
+                ws = {"msgs": 0, "bytes": 0}
+
+                def on_frame(payload):
+                    ws["msgs"] += 1
+                    ws["bytes"] += len(payload)
+
+                page.on("websocket", lambda sock: sock.on("framereceived", on_frame))
+                page.goto(f"http://127.0.0.1:{port}/")
+                end = time.monotonic() + 30
+                while ws["msgs"] < 30 and time.monotonic() < end:
+                    page.wait_for_timeout(100)
+                page.wait_for_timeout(7000)  # SwiftShader: the page draws at a few fps; let the scene settle
+                c0, t0 = {**ws, **page.evaluate("window.__cp")}, time.perf_counter()
+                shot1 = tmp_path / "viewer_1.png"
+                page.screenshot(path=str(shot1))
+                page.wait_for_timeout(1500)
+                shot2 = tmp_path / "viewer_2.png"
+                page.screenshot(path=str(shot2))
+                page.wait_for_timeout(1000)
+                c1, t1 = {**ws, **page.evaluate("window.__cp")}, time.perf_counter()
+            finally:
+                browser.close()
+        live.send_signal(signal.SIGINT)  # the live loop's stop path: it writes --stats and exits 0
+        out, err = live.communicate(timeout=60)
+        log.append(err)
+    finally:
+        for p in (send, live):
+            if p is not None and p.poll() is None:
+                p.kill()
+                p.wait()
+    assert live.returncode == 0, "".join(log)[-3000:]
+    summary = json.loads(stats.read_text())
+    pushed = summary["sinks"]["ViewerSink"]["pushed"]
+    ticks = summary["ticks"]
+    a = np.asarray(Image.open(shot1).convert("RGB"))
+    b = np.asarray(Image.open(shot2).convert("RGB"))
+    h, w = a.shape[:2]
+    scene = slice(int(0.15 * h), int(0.85 * h))  # the 3-D view, below the notice and above the floor's end
+    half = w // 2
+    right = slice(half, int(0.72 * w))  # the GUI panel sits at the right edge: keep it out
+    left = slice(int(0.2 * w), half)
+    perf_px = int(_performer_mask(a[scene, left]).sum())
+    fox_px = int(_creature_mask(a[scene, right]).sum())
+    assert perf_px > 300, perf_px  # the performer's skeleton in the left half
+    assert fox_px > 300, fox_px  # the Fox in the right half
+    assert int(_performer_mask(a[scene, right]).sum()) < 0.2 * perf_px  # and not swapped or doubled
+    assert int(_creature_mask(a[scene, left]).sum()) < 0.2 * fox_px
+    moved_left = int((np.abs(a[scene, left].astype(int) - b[scene, left]).sum(axis=2) > 60).sum())
+    moved_right = int((np.abs(a[scene, right].astype(int) - b[scene, right]).sum(axis=2) > 60).sum())
+    assert moved_left > 50 and moved_right > 50, (moved_left, moved_right)
+    # the page receives what the server pushes (websocket messages: one batched update per frame,
+    # plus the overlay a few times a second); the rates are written down, not asserted
+    dt = t1 - t0
+    rates = {"client_messages_per_s": (c1["msgs"] - c0["msgs"]) / dt, "client_animation_fps": (c1["raf"] - c0["raf"]) / dt,
+             "client_kB_per_s": (c1["bytes"] - c0["bytes"]) / dt / 1e3, "server_pushed_per_s": pushed / summary["wall_s"],
+             "loop_ticks_per_s": ticks / summary["wall_s"], "client_messages": c1["msgs"], "server_pushed": pushed,
+             "compute_ms": summary["latency"]["compute"], "latency_ms": summary["latency"]["latency"],
+             "pixels": {"performer": perf_px, "fox": fox_px, "moved_left": moved_left, "moved_right": moved_right}}
+    (tmp_path / "viewer_rates.json").write_text(json.dumps(rates, indent=1))
+    print(f"viewer artefacts in {tmp_path}: " + json.dumps({k: v for k, v in rates.items() if k != "pixels"}))
+    assert pushed >= 0.8 * ticks  # the push thread keeps up with the 30 Hz output (a count, not a time)
+    assert rates["client_messages_per_s"] >= 0.8 * rates["server_pushed_per_s"]  # the page gets every push
