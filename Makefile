@@ -21,8 +21,9 @@ demo: $(STAMP)
 	$(BIN)/creature-puppet demo --out $(OUT)
 
 # Tools outside Python that the tests use to check what we write:
-# the Khronos glTF validator (npm, pinned in tools/package-lock.json) and Blender
-# (Debian's package, installed with apt-get when missing and run as root).
+# the Khronos glTF validator (npm, pinned in tools/package-lock.json), Blender and Chromium
+# (Debian's packages, installed with apt-get when missing and run as root; the viewer's browser
+# test drives Debian's chromium through Playwright, which never downloads a browser of its own).
 tools/node_modules/.stamp: tools/package.json tools/package-lock.json
 	cd tools && npm ci --no-audit --no-fund --loglevel=error
 	touch $@
@@ -32,6 +33,10 @@ test-tools: tools/node_modules/.stamp
 	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
 	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq blender python3-numpy >/dev/null; \
 	  else echo "make test needs Blender (Debian: apt-get install blender) for the export import test" >&2; exit 1; fi; }
+	@command -v chromium >/dev/null 2>&1 || { \
+	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
+	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; \
+	  else echo "make test needs Chromium (Debian: apt-get install chromium) for the viewer's browser test" >&2; exit 1; fi; }
 
 test: $(STAMP) test-tools
 	$(BIN)/python -m pytest

@@ -26,6 +26,9 @@ Source strings
     ``/performer/frame t x0 y0 z0 ... x14 y14 z14`` (46 floats; a NaN marks a missing joint),
     alone or in a bundle. Datagrams over :data:`MAX_DATAGRAM_BYTES` or that do not parse are
     dropped and counted.
+``camera:INDEX``, ``video:PATH[?loop=1]``
+    a webcam or a video file through MediaPipe pose (:mod:`creature_puppet.io.video`, the
+    ``[video]`` extra).
 """
 
 from __future__ import annotations
@@ -309,8 +312,10 @@ def parse_udp_url(url: str) -> tuple[str, int]:
     return host.strip("[]") or "127.0.0.1", int(port)
 
 
-def open_source(spec: str, **read_kwargs) -> FileSource | UdpSource:
-    """A source from its string (see the module docstring); ``read_kwargs`` go to file sources."""
+def open_source(spec: str, **read_kwargs):
+    """A source from its string (see the module docstring); ``read_kwargs`` go to file sources.
+    ``camera:INDEX`` and ``video:PATH[?loop=1]`` open a :class:`creature_puppet.io.video.VideoSource`
+    (MediaPipe pose; the ``[video]`` extra)."""
     if spec.startswith("udp://"):
         host, port = parse_udp_url(spec)
         return UdpSource(host, port)
@@ -327,7 +332,12 @@ def open_source(spec: str, **read_kwargs) -> FileSource | UdpSource:
         except ValueError:
             raise InputError("speed must be a number", spec) from None
         return FileSource(path, loop=loop, speed=speed, **read_kwargs)
-    raise InputError("unknown source (expected file:PATH[?loop=1&speed=1.0] or udp://HOST:PORT)", spec)
+    if spec.startswith(("camera:", "video:")):
+        from .video import open_video_source  # OpenCV and MediaPipe: the [video] extra, imported here only
+
+        return open_video_source(spec)
+    raise InputError("unknown source (expected file:PATH[?loop=1&speed=1.0], udp://HOST:PORT, camera:INDEX or "
+                     "video:PATH)", spec)
 
 
 # ---------------------------------------------------------------- send (a recording into udp://)
