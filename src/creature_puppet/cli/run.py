@@ -51,14 +51,15 @@ def register(sub) -> None:
         help="puppet a recorded performance with a model and write the creature's animation",
         description="Stream a recorded performance (BVH, or a 15-joint performer .json/.csv) through the "
         "runtime frame by frame and write the creature with its puppeted animation (.glb), optionally as "
-        "BVH, a per-frame JSON report and a side-by-side preview (.gif or .png).",
+        "BVH, a per-frame JSON report and a side-by-side preview (.gif, .mp4 or .png).",
     )
     p.add_argument("model", help="a .puppet model file (creature-puppet train)")
     p.add_argument("input", help="the performance: .bvh, .json or .csv")
     p.add_argument("-o", "--output", required=True, metavar="OUT.glb", help="the creature with the puppeted animation")
     p.add_argument("--bvh", metavar="OUT.bvh", help="also write the animation as BVH")
     p.add_argument("--report", metavar="OUT.json", help="per frame: class, graph vertex, DOF sources, step time")
-    p.add_argument("--preview", metavar="OUT.gif|OUT.png", help="side-by-side preview of performer and creature")
+    p.add_argument("--preview", metavar="OUT.gif|OUT.mp4|OUT.png", help="side-by-side preview of performer and creature "
+                   "(.mp4 needs the [mp4] extra: imageio-ffmpeg)")
     p.add_argument("--height", type=float, metavar="M", help="the performer's upright head height over the feet "
                    "(default: from the clip's leg length)")
     add_performer_options(p)

@@ -1,5 +1,6 @@
 """Exports of a puppeted performance: the creature's animation as .glb or .bvh, the per-frame
-report as JSON, and a side-by-side preview (performer | creature) as an animated GIF or PNG."""
+report as JSON, and a side-by-side preview (performer | creature) as an animated GIF, an MP4
+video or a PNG."""
 
 from __future__ import annotations
 
@@ -141,14 +142,17 @@ def _preview_frames(model, perf: Performance, *, size_px=(720, 360), every: int 
 
 def write_preview(path: str | Path, model, perf: Performance, *, fps: float = 15.0, size_px=(720, 360),
                   frame: int | None = None) -> int:
-    """A side-by-side preview, performer | creature: ``.gif`` (animated, at ``fps``) or ``.png``
+    """A side-by-side preview, performer | creature: ``.gif`` (animated, at ``fps``), ``.mp4``
+    (H.264 at ``fps``, with the ffmpeg of imageio-ffmpeg: the ``[mp4]`` extra) or ``.png``
     (``frame``, default the middle one). Returns the number of frames drawn."""
     from PIL import Image
 
     path = Path(path)
     suffix = path.suffix.lower()
-    if suffix not in (".gif", ".png"):
-        raise InputError(f"preview format {suffix!r} not supported (use .gif or .png)", path)
+    if suffix not in (".gif", ".png", ".mp4"):
+        raise InputError(f"preview format {suffix!r} not supported (use .gif, .mp4 or .png)", path)
+    if suffix == ".mp4":
+        return _write_mp4(path, model, perf, fps=fps, size_px=size_px)
     if suffix == ".png":
         mid = perf.n_ticks // 2 if frame is None else int(np.clip(frame, 0, perf.n_ticks - 1))
         sub = Performance(perf.fps, perf.dofs[mid:mid + 1], perf.root_position[mid:mid + 1], perf.root_yaw[mid:mid + 1],
@@ -165,3 +169,36 @@ def write_preview(path: str | Path, model, perf: Performance, *, fps: float = 15
         frames[0].save(f, format="GIF", save_all=True, append_images=frames[1:], duration=int(1000 * every / perf.fps),
                        loop=0, optimize=True)
     return len(frames)
+
+
+def _write_mp4(path: Path, model, perf: Performance, *, fps: float, size_px) -> int:
+    """The preview as H.264 MP4 (yuv420p, plays in browsers and players), written to a temporary
+    file beside ``path`` and moved into place."""
+    import os
+
+    try:
+        import imageio_ffmpeg
+    except ImportError:
+        raise InputError("MP4 previews need imageio-ffmpeg: pip install 'creature-puppet[mp4]' (or use .gif)",
+                         path) from None
+    every = max(1, int(round(perf.fps / fps)))
+    w, h = (int(v) // 2 * 2 for v in size_px)  # yuv420p wants even sides
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp.mp4")
+    n = 0
+    try:
+        writer = imageio_ffmpeg.write_frames(str(tmp), (w, h), fps=perf.fps / every, codec="libx264",
+                                             pix_fmt_in="rgb24", pix_fmt_out="yuv420p", macro_block_size=2,
+                                             ffmpeg_log_level="error", output_params=["-movflags", "+faststart"])
+        writer.send(None)
+        try:
+            for img in _preview_frames(model, perf, size_px=(w, h), every=every):
+                writer.send(np.ascontiguousarray(img[:h, :w]))
+                n += 1
+        finally:
+            writer.close()
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    return n
