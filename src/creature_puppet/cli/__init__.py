@@ -8,7 +8,7 @@ What lives here
     ``register(subparsers)`` adding its commands (:mod:`.files` info, convert, features;
     :mod:`.design` suggest-tags, train, explain-mapping; :mod:`.run` run; :mod:`.inspect_model`
     graph, classify; :mod:`.evaluate` classify-eval, eval; :mod:`.bench`; :mod:`.demo`; :mod:`.live`
-    live, send), listed
+    live, send; :mod:`.view` view), listed
     in :data:`COMMAND_MODULES`. :mod:`.options` holds the options several commands share.
     Text comes from the library's ``format_*`` functions.
 
@@ -37,6 +37,7 @@ COMMAND_MODULES = (
     "creature_puppet.cli.bench",
     "creature_puppet.cli.demo",
     "creature_puppet.cli.live",
+    "creature_puppet.cli.view",
 )
 
 __all__ = ["COMMAND_MODULES", "EXIT_BAD_INPUT", "build_parser", "main"]

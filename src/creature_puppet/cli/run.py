@@ -9,7 +9,8 @@ from .options import add_performer_options
 
 
 def write_run_outputs(model, perf, *, output: str | Path, bvh: str | Path | None = None,
-                      report: str | Path | None = None, preview: str | Path | None = None) -> list[str]:
+                      report: str | Path | None = None, preview: str | Path | None = None,
+                      source: str | Path | None = None) -> list[str]:
     """Write what ``run`` (and ``demo``) write; returns one line per file: its path and what it holds."""
     from ..outputs.export import write_bvh_performance, write_glb_performance, write_preview, write_report
 
@@ -20,7 +21,7 @@ def write_run_outputs(model, perf, *, output: str | Path, bvh: str | Path | None
         write_bvh_performance(bvh, model, perf)
         written.append(f"{bvh}  (the puppeted animation as BVH)")
     if report:
-        write_report(report, model, perf)
+        write_report(report, model, perf, source=source)
         written.append(f"{report}  (per frame: class, graph vertex, DOF sources, step time)")
     if preview:
         n = write_preview(preview, model, perf)
@@ -39,7 +40,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     perf = run_performance(model, motion, performer_height_m=args.height)
     print(f"{args.input}: " + format_performance(perf))
     for line in write_run_outputs(model, perf, output=args.output, bvh=args.bvh, report=args.report,
-                                  preview=args.preview):
+                                  preview=args.preview, source=args.input):
         print(f"wrote {line}")
     return 0
 

@@ -43,9 +43,10 @@ def write_bvh_performance(path: str | Path, model, perf: Performance) -> None:
     write_bvh(path, model.character.skeleton, performance_animation(model, perf))
 
 
-def performance_report(model, perf: Performance) -> dict:
+def performance_report(model, perf: Performance, *, source: str | Path | None = None) -> dict:
     """Per frame: recognised class, graph vertex, how many DOFs come from the graph, the step
-    time; plus which DOFs each cyclic motion takes from the graph, and a summary."""
+    time; plus which DOFs each cyclic motion takes from the graph, and a summary. ``source``:
+    the performer file it came from (recorded as ``input``, absolute, so ``view`` can replay it)."""
     masks = model.facts.dof_masks
     names = model.table.names
     by_motion = {m: [names[i] for i in np.flatnonzero(masks[k])] for k, m in enumerate(model.cyclic)}
@@ -67,6 +68,7 @@ def performance_report(model, perf: Performance) -> dict:
         "format": "creature-puppet/run-report",
         "version": 1,
         "model": model.name,
+        **({"input": str(Path(source).resolve())} if source is not None else {}),
         "fps": perf.fps,
         "n_frames": perf.n_ticks,
         "n_dofs": model.table.n_dofs,
@@ -83,10 +85,10 @@ def performance_report(model, perf: Performance) -> dict:
     }
 
 
-def write_report(path: str | Path, model, perf: Performance) -> None:
+def write_report(path: str | Path, model, perf: Performance, *, source: str | Path | None = None) -> None:
     """Write :func:`performance_report` as JSON."""
     with atomic_write(path) as f:
-        json.dump(performance_report(model, perf), f, indent=1)
+        json.dump(performance_report(model, perf, source=source), f, indent=1)
 
 
 def _preview_frames(model, perf: Performance, *, size_px=(720, 360), every: int = 1, first_frame: int = 0):

@@ -94,6 +94,30 @@ def texture_face_colors(mesh, n_colors: int = 8) -> tuple[np.ndarray, np.ndarray
     return group.reshape(-1), pal[used]
 
 
+def joint_graph_weight(parents: np.ndarray, dof_joints: np.ndarray, from_graph: np.ndarray) -> np.ndarray:
+    """Per joint, how much the designed cycle drives it: the mean graph weight of its DOFs
+    (0 = the pose mapping, 1 = the graph); a joint without DOFs takes its parent's.
+
+    Parameters
+    ----------
+    parents : ndarray of shape (n_joints,), int — parents before children.
+    dof_joints : ndarray of shape (n_dofs,), int — the joint of each DOF (``DofTable.joints``).
+    from_graph : ndarray of shape (n_dofs,) — the tick's graph weight per DOF.
+
+    Returns
+    -------
+    ndarray of shape (n_joints,)
+    """
+    parents = np.asarray(parents)
+    counts = np.bincount(dof_joints, minlength=parents.size)
+    w = np.bincount(dof_joints, weights=np.asarray(from_graph, dtype=float), minlength=parents.size)
+    w = w / np.maximum(counts, 1)
+    for j, p in enumerate(parents):
+        if counts[j] == 0 and p >= 0:
+            w[j] = w[p]
+    return w
+
+
 class CreatureView:
     """One model's creature in a viser scene: its mesh (one viser mesh per colour group) and
     its bones coloured by what drives them. Built once; :meth:`draw` sends vertex positions
@@ -122,12 +146,7 @@ class CreatureView:
         lo, hi = allv.min(axis=0), allv.max(axis=0)
         self.scale = CREATURE_SIZE_M / max(float((hi - lo).max()), 1e-9)
         self.floor = float(lo[1]) * self.scale
-        # per joint: which DOFs (rotation and translation) average into its driving colour
-        n_j = sk.n_joints
-        counts = np.bincount(model.table.joints, minlength=n_j).astype(float)
-        self._dof_joint = np.asarray(model.table.joints)
-        self._joint_count = np.maximum(counts, 1.0)
-        self._has_dofs = counts > 0
+        self._dof_joint = np.asarray(model.table.joints)  # which DOFs average into a joint's driving colour
         self._bones = np.array([(j, p) for j, p in enumerate(self.parents) if p >= 0], dtype=np.int64)
         self.root = server.scene.add_frame(name, show_axes=False, position=(CREATURE_X, -self.floor, 0.0))
         self.groups = []
@@ -153,13 +172,8 @@ class CreatureView:
         return np.stack([p[self._bones[:, 1]], p[self._bones[:, 0]]], axis=1).astype(np.float32)
 
     def joint_graph_weight(self, from_graph: np.ndarray) -> np.ndarray:
-        """Per joint (n_joints,): the mean graph weight of its DOFs; a joint without DOFs takes its parent's."""
-        w = np.bincount(self._dof_joint, weights=np.asarray(from_graph, dtype=float),
-                        minlength=self.parents.size) / self._joint_count
-        for j, p in enumerate(self.parents):  # parents come first in the skeleton order
-            if not self._has_dofs[j] and p >= 0:
-                w[j] = w[p]
-        return w
+        """Per joint (n_joints,): see :func:`joint_graph_weight`."""
+        return joint_graph_weight(self.parents, self._dof_joint, from_graph)
 
     def set_visible(self, visible: bool) -> None:
         self.root.visible = visible
@@ -182,7 +196,8 @@ class CreatureView:
             h.vertices = skinned[k][used]
         self.bones.points = self._segments(world)
         w = self.joint_graph_weight(from_graph)[self._bones[:, 0]]
-        rgb = (w[:, None] * GRAPH_RGB + (1 - w[:, None]) * MAPPING_RGB).astype(np.uint8)
+        rgb = w[:, None] * GRAPH_RGB + (1 - w[:, None]) * MAPPING_RGB
+        rgb = np.where(np.isfinite(rgb), rgb, 128.0).astype(np.uint8)  # unknown (a .glb take): grey
         self.bones.colors = np.repeat(rgb[:, None, :], 2, axis=1)
         root = np.asarray(root_position, dtype=float) * s
         origin = root if travel_origin is None else np.asarray(travel_origin, dtype=float) * s
@@ -192,6 +207,8 @@ class CreatureView:
     def driving_text(self, from_graph: np.ndarray) -> tuple[str, str]:
         """Names of the joints driven by the cycle and by the mapping (active joints only)."""
         w = self.joint_graph_weight(from_graph)
+        if not np.isfinite(w).all():
+            return "unknown", "unknown"
         names = self.model.character.skeleton.names
         active = np.zeros(self.parents.size, dtype=bool)
         active[self._dof_joint[self.model.table.active]] = True
@@ -227,6 +244,11 @@ class PerformerView:
 
     def draw(self, performer: np.ndarray, travel_origin: np.ndarray | None) -> None:
         p = np.asarray(performer, dtype=float)
+        shown = bool(np.isfinite(p).all())
+        if self.root.visible != shown:  # a take without the performer (a .glb): hide it
+            self.root.visible = shown
+        if not shown:
+            return
         foot = min(p[11, 1], p[14, 1])
         q = (p - np.array([0.0, foot, 0.0])).astype(np.float32)
         self.lines.points = np.stack([q[_PERF_BONES[:, 1]], q[_PERF_BONES[:, 0]]], axis=1)
@@ -500,6 +522,33 @@ def replay_frames(model, perf) -> list[ViewFrame]:
     lr, lt = apply_root_motion(sk.parents, lr, lt, perf.root_position, perf.root_yaw)
     return [ViewFrame(lr[k], lt[k], perf.root_position[k], perf.performer[k], perf.from_graph[k], perf.labels[k],
                       None, int(perf.vertices[k]), k / perf.fps) for k in range(perf.n_ticks)]
+
+
+def glb_frames(model, path) -> list[ViewFrame]:
+    """The ``puppet`` animation of a .glb (written by ``run`` or ``live --record``) as viewer
+    frames of ``model``'s creature (joints matched by name; no performer, no driving colours)."""
+    from ..core.errors import InputError
+    from ..io.gltf import read_gltf
+
+    fps = float(model.parameters.fps)
+    c = read_gltf(path, fps=fps)
+    try:
+        anim = c.animation("puppet")
+    except ValueError as e:
+        raise InputError(str(e), path) from None
+    sk = model.character.skeleton
+    index = {n: i for i, n in enumerate(c.skeleton.names)}
+    missing = [n for n in sk.names if n not in index]
+    if missing:
+        raise InputError(f"the animation does not fit {model.name}: no joint {missing[0]!r}", path)
+    order = [index[n] for n in sk.names]
+    lr, lt = anim.local_rotations[:, order], anim.local_translations[:, order]
+    root = int(np.flatnonzero(sk.parents < 0)[0])
+    travel = lt[:, root] - lt[0, root]
+    travel[:, 1] = 0.0
+    nan15 = np.full((15, 3), np.nan)
+    nan_w = np.full(model.table.n_dofs, np.nan)
+    return [ViewFrame(lr[k], lt[k], travel[k], nan15, nan_w, "—", None, -1, k / fps) for k in range(lr.shape[0])]
 
 
 class ReplayViewer:

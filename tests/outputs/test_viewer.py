@@ -1,0 +1,93 @@
+"""The viewer without a browser: its frames (from a performance and from a .glb), the texture
+colours, the driving weights per joint, and the live sink on a running loop (a real viser
+server on 127.0.0.1); the loop's controls (filter, model switch) through LiveLoop.request."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from creature_puppet.cli import main
+from creature_puppet.io.performer import read_performer
+from creature_puppet.io.sources import FileSource
+from creature_puppet.model import load_model
+from creature_puppet.outputs.viewer import ViewerSink, glb_frames, joint_graph_weight, replay_frames, texture_face_colors
+from creature_puppet.runtime import Puppeteer, run_performance
+from creature_puppet.runtime.live import LiveLoop
+
+CLIP = "human/bandai/dataset-2_walk_active_002.bvh"
+
+
+@pytest.fixture(scope="module")
+def fox(fox_model_path):
+    return load_model(fox_model_path)
+
+
+def test_a_recorded_glb_replays_as_the_performance_it_came_from(fox, fox_model_path, data_root, tmp_path):
+    glb = tmp_path / "take.glb"
+    assert main(["run", str(fox_model_path), str(data_root / CLIP), "-o", str(glb), "--report",
+                 str(tmp_path / "take.json")]) == 0
+    perf = run_performance(fox, read_performer(data_root / CLIP))
+    ours, back = replay_frames(fox, perf), glb_frames(fox, glb)
+    assert len(ours) == len(back) == perf.n_ticks
+    for a, b in zip(ours, back, strict=True):
+        dots = np.abs((a.local_rotations * b.local_rotations).sum(axis=1))  # q and -q are one rotation
+        assert dots.min() > 1 - 1e-6
+        np.testing.assert_allclose(a.local_translations, b.local_translations, atol=1e-4)
+        np.testing.assert_allclose(b.root_position, (a.root_position - ours[0].root_position) * [1, 0, 1], atol=1e-4)
+    assert [f.label for f in ours] == list(perf.labels)
+    assert all(np.isnan(f.performer).all() for f in back)  # a .glb has no performer: the viewer hides it
+
+
+def test_the_fox_texture_gives_a_few_colour_groups_mostly_orange(fox):
+    (mesh,) = fox.character.meshes
+    group, palette = texture_face_colors(mesh)
+    assert group.shape == (mesh.faces.shape[0],) and 3 <= palette.shape[0] <= 8
+    areas = np.bincount(group, minlength=palette.shape[0])
+    r, g, b = palette[np.argmax(areas)].astype(int)
+    assert r > b + 50 and r > g  # the fur
+
+
+def test_live_viewer_sink_keeps_up_and_the_loop_takes_its_controls(fox, data_root):
+    source = FileSource(data_root / CLIP, loop=True)
+    p1, p2 = Puppeteer(fox, performer_height_m=source.performer_height_m), Puppeteer(fox)
+    sink = ViewerSink([fox, fox], port=0)
+    loop = LiveLoop(p1, source, [sink])
+    sink.attach(loop, [p1, p2])
+    assert sink.filter_box.value is True
+    ticks_at_switch = []
+
+    def switch():
+        ticks_at_switch.append(loop.counters["ticks"])
+        loop.set_puppeteer(p2)
+        loop.set_filter_enabled(False)
+
+    import threading
+
+    timer = threading.Timer(1.5, lambda: loop.request(switch))
+    timer.start()
+    summary = loop.run(duration_s=3.0)
+    timer.join()
+    c = sink.counters
+    assert c["ticks"] == summary["ticks"] > 60
+    assert c["pushed"] >= 10 and c["pushed"] <= c["ticks"]  # drawn at most once per tick, newest first
+    assert sink.viewer.frames_drawn == c["pushed"]
+    assert loop.puppeteer is p2 and not loop.filter.params.enabled
+    assert 0 < ticks_at_switch[0] < summary["ticks"]  # p2 drove the rest of the session
+    assert p2.state is not None and p2.state.tick > 10
+
+
+def test_joint_weights_follow_the_dofs(fox):
+    sk, table = fox.character.skeleton, fox.table
+    n = table.n_dofs
+    np.testing.assert_allclose(joint_graph_weight(sk.parents, table.joints, np.ones(n)), 1.0)
+    np.testing.assert_allclose(joint_graph_weight(sk.parents, table.joints, np.zeros(n)), 0.0)
+    j0 = table.joints[0]
+    w = np.where(table.joints == j0, 1.0, 0.0)
+    w[np.flatnonzero(table.joints == j0)[0]] = 0.0  # a fade: one of its DOFs still on the mapping
+    got = joint_graph_weight(sk.parents, table.joints, w)
+    k = np.count_nonzero(table.joints == j0)
+    assert got[j0] == pytest.approx((k - 1) / k)
+    free = np.bincount(table.joints, minlength=sk.n_joints) == 0  # joints without DOFs take their parent's
+    for j in np.flatnonzero(free & (sk.parents >= 0)):
+        assert got[j] == got[sk.parents[j]]
