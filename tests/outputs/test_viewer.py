@@ -49,32 +49,31 @@ def test_the_fox_texture_gives_a_few_colour_groups_mostly_orange(fox):
 
 
 def test_live_viewer_sink_keeps_up_and_the_loop_takes_its_controls(fox, data_root):
-    source = FileSource(data_root / CLIP, loop=True)
-    p1, p2 = Puppeteer(fox, performer_height_m=source.performer_height_m), Puppeteer(fox)
-    sink = ViewerSink([fox, fox], port=0)
-    loop = LiveLoop(p1, source, [sink])
-    sink.attach(loop, [p1, p2])
-    assert sink.filter_box.value is True
-    ticks_at_switch = []
-
-    def switch():
-        ticks_at_switch.append(loop.counters["ticks"])
-        loop.set_puppeteer(p2)
-        loop.set_filter_enabled(False)
-
     import threading
 
-    timer = threading.Timer(1.5, lambda: loop.request(switch))
+    source = FileSource(data_root / CLIP, loop=True)
+    p1, p2 = Puppeteer(fox, performer_height_m=source.performer_height_m), Puppeteer(fox)
+    sink = ViewerSink([fox, fox], port=0)  # the viewer process serves on a free port of 127.0.0.1
+    loop = LiveLoop(p1, source, [sink])
+    sink.attach(loop, [p1, p2])
+    at = {}
+
+    def page_clicks():  # what the page's model menu and filter checkbox send
+        at["ticks"] = loop.counters["ticks"]
+        sink.control("model", 1)
+        sink.control("filter", False)
+
+    timer = threading.Timer(1.5, page_clicks)
     timer.start()
     summary = loop.run(duration_s=3.0)
     timer.join()
     c = sink.counters
     assert c["ticks"] == summary["ticks"] > 60
-    assert c["pushed"] >= 10 and c["pushed"] <= c["ticks"]  # drawn at most once per tick, newest first
-    assert sink.viewer.frames_drawn == c["pushed"]
+    assert 10 <= c["pushed"] <= c["ticks"]  # drawn at most once per tick, the newest
     assert loop.puppeteer is p2 and not loop.filter.params.enabled
-    assert 0 < ticks_at_switch[0] < summary["ticks"]  # p2 drove the rest of the session
-    assert p2.state is not None and p2.state.tick > 10
+    assert 0 < at["ticks"] < summary["ticks"]
+    assert p2.state is not None and p2.state.tick > 10  # p2 drove the rest of the session
+    assert not sink._proc.is_alive()  # closed with the loop
 
 
 def test_joint_weights_follow_the_dofs(fox):
