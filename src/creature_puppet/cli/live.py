@@ -200,10 +200,10 @@ def register(sub) -> None:
         "live",
         help="puppet the creature live from a source and stream it out (OSC, VMC) and/or record it",
         description="Run the live loop: performer frames from SRC (file:PATH[?loop=1&speed=1.0] played at its own "
-        "pace, or udp://HOST:PORT receiving JSON or OSC frames), repaired (missing joints held, gaps held, long gaps "
+        "pace, udp://HOST:PORT receiving JSON or OSC frames, camera:INDEX or video:PATH through MediaPipe pose), repaired (missing joints held, gaps held, long gaps "
         "restart the unit buffer, duplicate/late/out-of-order/malformed packets dropped and counted), One Euro "
         "filtered, resampled by their timestamps to the model's rate, through the runtime; every output tick goes "
-        "to each sink. Stops on Ctrl-C, --duration or the end of a file source, writes the recordings and prints "
+        "to each sink (--viewer: a page in the browser). Stops on Ctrl-C, --duration or the end of a file source, writes the recordings and prints "
         "the counts and latencies.",
     )
     p.add_argument("model", nargs="+", help="a .puppet model file (creature-puppet train); with --viewer several, "
