@@ -11,7 +11,13 @@ from creature_puppet.cli import main
 from creature_puppet.io.performer import read_performer
 from creature_puppet.io.sources import FileSource
 from creature_puppet.model import load_model
-from creature_puppet.outputs.viewer import ViewerSink, glb_frames, joint_graph_weight, replay_frames, texture_face_colors
+from creature_puppet.outputs.viewer import (
+    ViewerSink,
+    glb_frames,
+    joint_graph_weight,
+    replay_frames,
+    texture_face_colors,
+)
 from creature_puppet.runtime import Puppeteer, run_performance
 from creature_puppet.runtime.live import LiveLoop
 

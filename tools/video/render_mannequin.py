@@ -28,10 +28,10 @@ def main(clip: str, out: str, azimuth_deg: float = 20.0) -> None:
         p2 = np.stack([W / 2 + F * q[:, 0] / z, H * 0.9 - F * q[:, 1] / z], -1)
         s = F / z.mean()
 
-        def P(j):
+        def P(j, p2=p2):
             return tuple(int(v) for v in p2[j])
 
-        def th(m):
+        def th(m, s=s):
             return max(2, int(m * s))
 
         img = np.full((H, W, 3), (200, 205, 210), np.uint8)
