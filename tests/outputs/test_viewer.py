@@ -96,3 +96,19 @@ def test_joint_weights_follow_the_dofs(fox):
     free = np.bincount(table.joints, minlength=sk.n_joints) == 0  # joints without DOFs take their parent's
     for j in np.flatnonzero(free & (sk.parents >= 0)):
         assert got[j] == got[sk.parents[j]]
+
+
+def test_view_serves_a_take_and_stops(fox_model_path, data_root, tmp_path, capsys):
+    report = tmp_path / "take.json"
+    glb = tmp_path / "take.glb"
+    assert main(["run", str(fox_model_path), str(data_root / CLIP), "-o", str(glb), "--report", str(report)]) == 0
+    import json
+
+    assert json.loads(report.read_text())["input"] == str((data_root / CLIP).resolve())  # view replays it
+    capsys.readouterr()
+    assert main(["view", str(fox_model_path), str(report), "--port", "0", "--duration", "1"]) == 0
+    err = capsys.readouterr().err
+    assert f"fox: performance {(data_root / CLIP).resolve()}, 214 frames at 30 fps" in err
+    assert "viewer on http://127.0.0.1:" in err
+    assert main(["view", str(fox_model_path), str(fox_model_path), str(glb), "--port", "0"]) == 2
+    assert "a .glb take holds one creature's animation" in capsys.readouterr().err
