@@ -11,7 +11,8 @@ are imported only when such a source is opened).
 Time stamps come from the capture clock: for a camera, ``time.perf_counter()`` taken right after
 the frame is grabbed (before the pose estimate, whose duration is then part of the measured
 latency); for a file, the frame's own time in the file (``CAP_PROP_POS_MSEC``, plus one file
-length per loop).
+length per loop). A file keeps its pace: when the estimator is slower than the video, frames
+are skipped (counted), as a camera drops them.
 
 Landmarks -> joints (:func:`landmarks_to_performer`)
 ----------------------------------------------------
@@ -175,8 +176,9 @@ class VideoSource:
 
     Attributes
     ----------
-    counters : dict — ``captured``, ``frames`` (with a person), ``no_person``, ``dropped_oldest``,
-        ``loops``.
+    counters : dict — ``captured``, ``skipped`` (file frames passed over to keep the file's pace
+        when the estimator is slower than the video), ``frames`` (with a person), ``no_person``,
+        ``dropped_oldest``, ``loops``.
     estimate_s : list of float — the estimator's time per frame (the latest 4096).
     """
 
@@ -203,7 +205,8 @@ class VideoSource:
         self._stop = threading.Event()
         self._done = threading.Event()
         self._thread: threading.Thread | None = None
-        self.counters: dict[str, int] = {"captured": 0, "frames": 0, "no_person": 0, "dropped_oldest": 0, "loops": 0}
+        self.counters: dict[str, int] = {"captured": 0, "skipped": 0, "frames": 0, "no_person": 0, "dropped_oldest": 0,
+                                         "loops": 0}
         self.estimate_s: deque[float] = deque(maxlen=4096)
 
     def describe(self) -> str:
@@ -244,6 +247,9 @@ class VideoSource:
                     if due > grabbed:
                         self._stop.wait(due - grabbed)
                         grabbed = time.perf_counter()
+                    elif grabbed - due > 1.0 / self.fps:  # the estimator is slower than the video: skip
+                        self.counters["skipped"] += 1  # frames, as a camera would, to stay on its clock
+                        continue
                 t0 = time.perf_counter()
                 lm = self.estimator(cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB))
                 self.estimate_s.append(time.perf_counter() - t0)
