@@ -1,6 +1,6 @@
 """The browser viewer of a running ``live`` session, seen in headless Chromium (Playwright):
-both figures are drawn in their halves, they move, and the page receives the frames the server
-pushes. One live session fed by ``send`` at 120 Hz; the screenshots, the frame counts and the
+both figures are drawn in their halves, they move, the page receives the frames the server
+pushes, and its filter checkbox switches the loop's filter (shown back in the overlay). One live session fed by ``send`` at 120 Hz; the screenshots, the frame counts and the
 loop's latency summary are kept in the test's tmp directory (``viewer_*.png``, ``viewer_rates.json``)."""
 
 from __future__ import annotations
@@ -111,6 +111,10 @@ def test_viewer_shows_both_figures_moving_in_chromium(fox_model_path, data_root,
                 page.screenshot(path=str(shot2))
                 page.wait_for_timeout(1000)
                 c1, t1 = {**ws, **page.evaluate("window.__cp")}, time.perf_counter()
+                # a control's round trip: page -> viewer process -> the loop's tick thread -> the overlay
+                overlay_before = page.get_by_text(re.compile(r"filter (on|off)$")).inner_text()
+                page.get_by_label("One Euro filter").click()
+                page.get_by_text(re.compile(r"filter off$")).wait_for(timeout=15_000)
             finally:
                 browser.close()
         live.send_signal(signal.SIGINT)  # the live loop's stop path: it writes --stats and exits 0
@@ -122,6 +126,7 @@ def test_viewer_shows_both_figures_moving_in_chromium(fox_model_path, data_root,
                 p.kill()
                 p.wait()
     assert live.returncode == 0, "".join(log)[-3000:]
+    assert overlay_before.endswith("filter on")
     summary = json.loads(stats.read_text())
     pushed = summary["sinks"]["ViewerSink"]["pushed"]
     ticks = summary["ticks"]
