@@ -9,7 +9,8 @@ from .options import add_performer_options
 
 
 def write_run_outputs(model, perf, *, output: str | Path, bvh: str | Path | None = None,
-                      report: str | Path | None = None, preview: str | Path | None = None) -> list[str]:
+                      report: str | Path | None = None, preview: str | Path | None = None,
+                      source: str | Path | None = None) -> list[str]:
     """Write what ``run`` (and ``demo``) write; returns one line per file: its path and what it holds."""
     from ..outputs.export import write_bvh_performance, write_glb_performance, write_preview, write_report
 
@@ -20,7 +21,7 @@ def write_run_outputs(model, perf, *, output: str | Path, bvh: str | Path | None
         note = write_bvh_performance(bvh, model, perf)
         written.append(f"{bvh}  (the puppeted animation as BVH" + (f"; {note})" if note else ")"))
     if report:
-        write_report(report, model, perf)
+        write_report(report, model, perf, source=source)
         written.append(f"{report}  (per frame: class, graph vertex, DOF sources, step time)")
     if preview:
         n = write_preview(preview, model, perf)
@@ -39,7 +40,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     perf = run_performance(model, motion, performer_height_m=args.height)
     print(f"{args.input}: " + format_performance(perf))
     for line in write_run_outputs(model, perf, output=args.output, bvh=args.bvh, report=args.report,
-                                  preview=args.preview):
+                                  preview=args.preview, source=args.input):
         print(f"wrote {line}")
     return 0
 
@@ -51,14 +52,15 @@ def register(sub) -> None:
         help="puppet a recorded performance with a model and write the creature's animation",
         description="Stream a recorded performance (BVH, or a 15-joint performer .json/.csv) through the "
         "runtime frame by frame and write the creature with its puppeted animation (.glb), optionally as "
-        "BVH, a per-frame JSON report and a side-by-side preview (.gif or .png).",
+        "BVH, a per-frame JSON report and a side-by-side preview (.gif, .mp4 or .png).",
     )
     p.add_argument("model", help="a .puppet model file (creature-puppet train)")
     p.add_argument("input", help="the performance: .bvh, .json or .csv")
     p.add_argument("-o", "--output", required=True, metavar="OUT.glb", help="the creature with the puppeted animation")
     p.add_argument("--bvh", metavar="OUT.bvh", help="also write the animation as BVH")
     p.add_argument("--report", metavar="OUT.json", help="per frame: class, graph vertex, DOF sources, step time")
-    p.add_argument("--preview", metavar="OUT.gif|OUT.png", help="side-by-side preview of performer and creature")
+    p.add_argument("--preview", metavar="OUT.gif|OUT.mp4|OUT.png", help="side-by-side preview of performer and creature "
+                   "(.mp4 needs the [mp4] extra: imageio-ffmpeg)")
     p.add_argument("--height", type=float, metavar="M", help="the performer's upright head height over the feet "
                    "(default: from the clip's leg length)")
     add_performer_options(p)

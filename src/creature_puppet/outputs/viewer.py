@@ -1,0 +1,369 @@
+"""The browser viewer: the performer's skeleton and the skinned creature side by side, live or
+replayed, served by viser on 127.0.0.1.
+
+::
+
+    tick thread:  LiveLoop -> ViewerSink.send(tick)   copies the tick into a one-slot mailbox (never blocks)
+    push thread:  mailbox -> skin the mesh (numpy LBS) -> one batched viser update per frame
+
+Scene (Y up, metres): the performer on the left, the creature on the right, each on its own
+ground grid. With *follow* on (the default) the view follows each figure's travel: the figure
+stays in its half and its grid slides under it; with follow off the figures walk over fixed
+grids and *reset position* brings them back to their marks. The creature is scaled to a
+common size (its longest bind-pose extent 1.8 m) and drawn from the model's own mesh; a
+texture, if the mesh has one, is sampled per face and quantised to a few colours (viser's
+updatable meshes carry one colour each, so the mesh is split into one mesh per colour over
+shared vertices). Over the mesh, the creature's bones are drawn in the colour of what drives
+them: orange where the designed cycle (the motion graph) drives the joint's DOFs, blue where
+the pose mapping does (the per-DOF graph weight of the tick, averaged per joint; in between
+while a fade runs); *x-ray* makes the mesh translucent so the bones show.
+
+Per frame only vertex positions (one array per colour group) and the bone segments are sent,
+in one batched message (``server.atomic()``): LIBRARIES.md measured CPU skinning plus a
+vertex update at ~10x less than per-bone messages. The mesh faces, colours and grids are sent
+once.
+
+The overlay (GUI panel) shows the recognised class and its probability, the graph vertex,
+the body parts driven by the cycle and by the mapping, input and output rates and the
+tick's latency (from the loop's ring); it is refreshed a few times a second. Controls:
+pause (freezes the view; the loop goes on), follow, reset position, x-ray, the One Euro
+filter (live), the model (switch between the models given on the command line), and in a
+replay a timeline scrubber with play.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..core.conventions import NON_CYCLIC, PERFORMER_INDEX, PERFORMER_PARENTS
+
+#: The creature's longest bind-pose extent in the view, metres.
+CREATURE_SIZE_M = 1.8
+#: Where the two figures stand (x, metres): performer left, creature right.
+PERFORMER_X = -1.1
+CREATURE_X = 1.1
+#: Colours of the driving overlay: designed cycle (graph) and pose mapping.
+GRAPH_RGB = np.array([235, 120, 20], dtype=float)
+MAPPING_RGB = np.array([30, 110, 220], dtype=float)
+PERFORMER_RGB = (44, 93, 138)
+#: Each figure's ground grid: its side and cell, metres (side + cell < the figures' distance).
+GRID_M = 1.9
+GRID_CELL_M = 0.25
+_TORSO = PERFORMER_INDEX["torso"]
+_PERF_BONES = np.array([(j, p) for j, p in enumerate(PERFORMER_PARENTS) if p >= 0], dtype=np.int64)
+
+
+def texture_face_colors(mesh, n_colors: int = 8) -> tuple[np.ndarray, np.ndarray]:
+    """Colour groups of a mesh's faces from its texture (or its base colour).
+
+    Parameters
+    ----------
+    mesh : SkinnedMesh
+    n_colors : at most this many groups.
+
+    Returns
+    -------
+    group : ndarray of shape (n_faces,), int — the colour group of each face.
+    palette : ndarray of shape (n_groups, 3), uint8 — sRGB colour of each group.
+    """
+    base = np.clip(np.asarray(mesh.base_color[:3], dtype=float), 0, 1)
+    n_faces = mesh.faces.shape[0]
+    if mesh.texture_png is None or mesh.uvs is None or n_faces == 0:
+        return np.zeros(n_faces, dtype=np.int64), (base[None] * 255).astype(np.uint8)
+    from PIL import Image
+
+    img = np.asarray(Image.open(io.BytesIO(mesh.texture_png)).convert("RGB"), dtype=float)
+    h, w = img.shape[:2]
+    uv = mesh.uvs[mesh.faces]  # (F, 3, 2): sample at the corners and the centre, average
+    pts = np.concatenate([uv, uv.mean(axis=1, keepdims=True)], axis=1)
+    u = np.mod(pts[..., 0], 1.0)
+    v = np.mod(pts[..., 1], 1.0)  # glTF: origin top left, as the image rows
+    px = np.clip((u * w).astype(np.int64), 0, w - 1)
+    py = np.clip((v * h).astype(np.int64), 0, h - 1)
+    col = img[py, px].mean(axis=1) * base[None]  # (F, 3)
+    q = Image.fromarray(col.astype(np.uint8)[None]).quantize(colors=max(1, int(n_colors)))
+    group = np.asarray(q, dtype=np.int64)[0]
+    pal = np.asarray(q.getpalette()[: 3 * (group.max() + 1)], dtype=np.uint8).reshape(-1, 3)
+    used, group = np.unique(group, return_inverse=True)
+    return group.reshape(-1), pal[used]
+
+
+def joint_graph_weight(parents: np.ndarray, dof_joints: np.ndarray, from_graph: np.ndarray) -> np.ndarray:
+    """Per joint, how much the designed cycle drives it: the mean graph weight of its DOFs
+    (0 = the pose mapping, 1 = the graph); a joint without DOFs takes its parent's.
+
+    Parameters
+    ----------
+    parents : ndarray of shape (n_joints,), int — parents before children.
+    dof_joints : ndarray of shape (n_dofs,), int — the joint of each DOF (``DofTable.joints``).
+    from_graph : ndarray of shape (n_dofs,) — the tick's graph weight per DOF.
+
+    Returns
+    -------
+    ndarray of shape (n_joints,)
+    """
+    parents = np.asarray(parents)
+    counts = np.bincount(dof_joints, minlength=parents.size)
+    w = np.bincount(dof_joints, weights=np.asarray(from_graph, dtype=float), minlength=parents.size)
+    w = w / np.maximum(counts, 1)
+    for j, p in enumerate(parents):
+        if counts[j] == 0 and p >= 0:
+            w[j] = w[p]
+    return w
+
+
+class CreatureView:
+    """One model's creature in a viser scene: its mesh (one viser mesh per colour group) and
+    its bones coloured by what drives them. Built once; :meth:`draw` sends vertex positions
+    and bone segments only.
+
+    Parameters
+    ----------
+    server : viser.ViserServer
+    model : PuppetModel
+    name : scene node name (unique per model).
+    """
+
+    def __init__(self, server, model, name: str):
+        from ..core.motion import local_from_dofs
+
+        self.server = server
+        self.model = model
+        self.name = name
+        c = model.character
+        sk = c.skeleton
+        self.parents = np.asarray(sk.parents)
+        rest_lr, rest_lt = local_from_dofs(sk, model.table, np.zeros(model.table.n_dofs))
+        world = c.joint_world_matrices(rest_lr, rest_lt)
+        verts = [m.skin(world) for m in c.meshes] or [world[:, :3, 3]]
+        allv = np.concatenate(verts)
+        lo, hi = allv.min(axis=0), allv.max(axis=0)
+        self.scale = CREATURE_SIZE_M / max(float((hi - lo).max()), 1e-9)
+        self.floor = float(lo[1]) * self.scale
+        self._dof_joint = np.asarray(model.table.joints)  # which DOFs average into a joint's driving colour
+        self._bones = np.array([(j, p) for j, p in enumerate(self.parents) if p >= 0], dtype=np.int64)
+        self.root = server.scene.add_frame(name, show_axes=False, position=(CREATURE_X, -self.floor, 0.0))
+        self.groups = []
+        for k, mesh in enumerate(c.meshes):
+            group, pal = texture_face_colors(mesh)
+            for g in range(pal.shape[0]):
+                faces = mesh.faces[group == g]
+                used, inv = np.unique(faces.reshape(-1), return_inverse=True)
+                h = server.scene.add_mesh_simple(f"{name}/mesh{k}_{g}", verts[k][used] * self.scale,
+                                                 inv.reshape(-1, 3), color=tuple(int(x) for x in pal[g]),
+                                                 side="double", opacity=None)
+                self.groups.append((k, used, h))
+        seg = self._segments(world)
+        self.bones = server.scene.add_line_segments(f"{name}/bones", seg, colors=np.broadcast_to(
+            MAPPING_RGB.astype(np.uint8), seg.shape).copy(), thickness=6.0,
+            thickness_units="screen")
+        self.grid = server.scene.add_grid(f"{name}_grid", width=GRID_M, height=GRID_M, plane="xz", cell_size=GRID_CELL_M,
+                                          section_size=GRID_CELL_M, position=(CREATURE_X, 0.0, 0.0))
+        self.xray = False
+
+    def _segments(self, world: np.ndarray) -> np.ndarray:
+        p = world[:, :3, 3] * self.scale
+        return np.stack([p[self._bones[:, 1]], p[self._bones[:, 0]]], axis=1).astype(np.float32)
+
+    def joint_graph_weight(self, from_graph: np.ndarray) -> np.ndarray:
+        """Per joint (n_joints,): see :func:`joint_graph_weight`."""
+        return joint_graph_weight(self.parents, self._dof_joint, from_graph)
+
+    def set_visible(self, visible: bool) -> None:
+        self.root.visible = visible
+        self.grid.visible = visible
+
+    def set_xray(self, on: bool) -> None:
+        self.xray = bool(on)
+        for _, _, h in self.groups:
+            h.opacity = 0.4 if on else None
+
+    def draw(self, local_rotations: np.ndarray, local_translations: np.ndarray, root_position: np.ndarray,
+             from_graph: np.ndarray, travel_origin: np.ndarray | None) -> None:
+        """Pose the creature; ``travel_origin`` None follows the root (the grid slides), else the
+        root travel is shown relative to that point (character units)."""
+        c = self.model.character
+        world = c.joint_world_matrices(local_rotations, local_translations)
+        s = self.scale
+        skinned = [(m.skin(world) * s).astype(np.float32) for m in c.meshes]
+        for k, used, h in self.groups:
+            h.vertices = skinned[k][used]
+        self.bones.points = self._segments(world)
+        w = self.joint_graph_weight(from_graph)[self._bones[:, 0]]
+        rgb = w[:, None] * GRAPH_RGB + (1 - w[:, None]) * MAPPING_RGB
+        rgb = np.where(np.isfinite(rgb), rgb, 128.0).astype(np.uint8)  # unknown (a .glb take): grey
+        self.bones.colors = np.repeat(rgb[:, None, :], 2, axis=1)
+        root = np.asarray(root_position, dtype=float) * s
+        origin = root if travel_origin is None else np.asarray(travel_origin, dtype=float) * s
+        self.root.position = (CREATURE_X - origin[0], -self.floor, -origin[2])
+        self.grid.position = _grid_position(CREATURE_X, origin)
+
+    def driving_text(self, from_graph: np.ndarray) -> tuple[str, str]:
+        """Names of the joints driven by the cycle and by the mapping (active joints only)."""
+        w = self.joint_graph_weight(from_graph)
+        if not np.isfinite(w).all():
+            return "unknown", "unknown"
+        names = self.model.character.skeleton.names
+        active = np.zeros(self.parents.size, dtype=bool)
+        active[self._dof_joint[self.model.table.active]] = True
+        g = [names[j] for j in np.flatnonzero(active & (w > 0.5))]
+        m = [names[j] for j in np.flatnonzero(active & (w <= 0.5))]
+        return _short(g), _short(m)
+
+
+def _grid_position(x: float, origin: np.ndarray) -> tuple[float, float, float]:
+    """A figure's grid stays put in the figure's world, snapped to whole cells under the view,
+    so it slides by the travel and never leaves its half."""
+    snap = np.round(origin[[0, 2]] / GRID_CELL_M) * GRID_CELL_M
+    return (x - origin[0] + snap[0], 0.0, -origin[2] + snap[1])
+
+
+def _short(names: list[str], n: int = 6) -> str:
+    if not names:
+        return "none"
+    return ", ".join(names[:n]) + (f" (+{len(names) - n})" if len(names) > n else "")
+
+
+class PerformerView:
+    """The performer's 15-joint skeleton on its own ground grid (left half)."""
+
+    def __init__(self, server):
+        seg = np.zeros((len(_PERF_BONES), 2, 3), dtype=np.float32)
+        self.root = server.scene.add_frame("/performer", show_axes=False, position=(PERFORMER_X, 0.0, 0.0))
+        self.lines = server.scene.add_line_segments("/performer/bones", seg, colors=PERFORMER_RGB, thickness=0.035)
+        self.joints = server.scene.add_point_cloud("/performer/joints", np.zeros((15, 3), dtype=np.float32),
+                                                   colors=PERFORMER_RGB, point_size=0.07, point_shape="circle")
+        self.grid = server.scene.add_grid("/performer_grid", width=GRID_M, height=GRID_M, plane="xz",
+                                          cell_size=GRID_CELL_M, section_size=GRID_CELL_M, position=(PERFORMER_X, 0.0, 0.0))
+
+    def draw(self, performer: np.ndarray, travel_origin: np.ndarray | None) -> None:
+        p = np.asarray(performer, dtype=float)
+        shown = bool(np.isfinite(p).all())
+        if self.root.visible != shown:  # a take without the performer (a .glb): hide it
+            self.root.visible = shown
+        if not shown:
+            return
+        foot = min(p[11, 1], p[14, 1])
+        q = (p - np.array([0.0, foot, 0.0])).astype(np.float32)
+        self.lines.points = np.stack([q[_PERF_BONES[:, 1]], q[_PERF_BONES[:, 0]]], axis=1)
+        self.joints.points = q
+        origin = p[_TORSO] if travel_origin is None else np.asarray(travel_origin, dtype=float)
+        self.root.position = (PERFORMER_X - origin[0], 0.0, -origin[2])
+        self.grid.position = _grid_position(PERFORMER_X, origin)
+
+
+@dataclass
+class ViewFrame:
+    """What one viewer frame draws (copies, owned by the viewer)."""
+
+    local_rotations: np.ndarray
+    local_translations: np.ndarray
+    root_position: np.ndarray
+    performer: np.ndarray
+    from_graph: np.ndarray
+    label: str = NON_CYCLIC
+    proba: float | None = None
+    vertex: int = -1
+    time_s: float = 0.0
+
+
+class Viewer:
+    """The viser server, the scene (one :class:`CreatureView` per model, one :class:`PerformerView`)
+    and the overlay; :meth:`draw` draws a :class:`ViewFrame` in one batched update.
+
+    Parameters
+    ----------
+    models : list of PuppetModel — the first is shown first.
+    port : TCP port on 127.0.0.1 (0: a free one).
+    """
+
+    def __init__(self, models, *, port: int = 0, title: str = "creature-puppet"):
+        import viser
+
+        if port == 0:
+            port = _free_port()
+        self.models = list(models)
+        with contextlib.redirect_stdout(io.StringIO()):  # viser prints a banner whatever `verbose` says
+            self.server = viser.ViserServer(host="127.0.0.1", port=int(port), verbose=False)
+        self.port = self.server.get_port()
+        s = self.server
+        s.scene.set_up_direction("+y")
+        s.initial_camera.position = (0.0, 1.4, 3.9)
+        s.initial_camera.look_at = (0.0, 0.65, 0.0)
+        s.initial_camera.up = (0.0, 1.0, 0.0)
+        s.gui.configure_theme(control_width="medium", show_logo=False)
+        self.performer = PerformerView(s)
+        self.creatures = [CreatureView(s, m, f"/creature{k}") for k, m in enumerate(self.models)]
+        self.active = 0
+        for k, cv in enumerate(self.creatures):
+            cv.set_visible(k == 0)
+        self.title = title
+        self.overlay = s.gui.add_markdown(f"**{title}**")
+        self.pause = s.gui.add_checkbox("pause", False, hint="freeze the view (the puppetry goes on)")
+        self.follow = s.gui.add_checkbox("follow", True, hint="keep the figures in view; the floor slides")
+        self.xray = s.gui.add_checkbox("x-ray", True, hint="translucent mesh: see the bones' driving colours")
+        self.reset = s.gui.add_button("reset position")
+        self.model_menu = s.gui.add_dropdown("model", tuple(f"{k}: {m.name}" for k, m in enumerate(self.models)))
+        self._origin_creature: np.ndarray | None = None
+        self._origin_performer: np.ndarray | None = None
+        self._last: ViewFrame | None = None
+        self.frames_drawn = 0
+        self.xray.on_update(lambda _e: self._set_xray(self.xray.value))
+        self.reset.on_click(lambda _e: self._reset())
+        self._set_xray(True)
+
+    def _set_xray(self, on: bool) -> None:
+        for cv in self.creatures:
+            cv.set_xray(on)
+
+    def _reset(self) -> None:
+        f = self._last
+        if f is not None:
+            self._origin_creature = np.asarray(f.root_position, dtype=float).copy()
+            self._origin_performer = np.asarray(f.performer[_TORSO], dtype=float).copy()
+
+    def show_model(self, index: int) -> None:
+        """Show model ``index`` (the scene of the others stays, hidden)."""
+        self.active = int(index)
+        for k, cv in enumerate(self.creatures):
+            cv.set_visible(k == self.active)
+
+    def draw(self, f: ViewFrame) -> None:
+        """Draw one frame (batched into one websocket message)."""
+        self._last = f
+        follow = self.follow.value
+        if self._origin_creature is None:
+            self._reset()
+        cv = self.creatures[self.active]
+        with self.server.atomic():
+            cv.draw(f.local_rotations, f.local_translations, f.root_position, f.from_graph,
+                    None if follow else self._origin_creature)
+            self.performer.draw(f.performer, None if follow else self._origin_performer)
+        self.frames_drawn += 1
+
+    def overlay_text(self, f: ViewFrame, extra: str = "") -> str:
+        cv = self.creatures[self.active]
+        g, m = cv.driving_text(f.from_graph)
+        p = "" if f.proba is None else f" ({f.proba:.0%})"
+        return (f"**{cv.model.name}** · **{f.label}**{p} · vertex {f.vertex}  \n"
+                f"<span style='color:#eb7814'>■ cycle</span>: {g}  \n"
+                f"<span style='color:#1e6edc'>■ mapping</span>: {m}  \n" + extra)
+
+    def set_overlay(self, text: str) -> None:
+        self.overlay.content = text
+
+    def close(self) -> None:
+        with contextlib.redirect_stdout(io.StringIO()):
+            self.server.stop()
+
+
+def _free_port() -> int:
+    import socket
+
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
