@@ -14,7 +14,8 @@ def test_every_parameter_is_documented_with_its_default():
         assert f"| `{f.name}` |" in text, f.name
         if f.name == "weights":
             w = MappingWeights()
-            assert f"{{mm = {w.mm}, ao = {w.ao}, sd = {w.sd}, st = {w.st}}}" in text
+            shown = ", ".join(f"{g.name} = {getattr(w, g.name)}" for g in dataclasses.fields(MappingWeights))
+            assert f"{{{shown}}}" in text
         else:
             default = f.default
             shown = f'"{default}"' if isinstance(default, str) else str(default)

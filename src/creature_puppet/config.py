@@ -58,6 +58,11 @@ class MappingWeights:
     """standard deviation"""
     st: float = 10.0
     """smooth transitions"""
+    kp: float = 10.0
+    """key poses: the candidate line's squared residuals at the key-pose pairs (beyond the thesis)"""
+    hf: float = 1.0
+    """high frequency: the candidate line's frame-to-frame roughness over the performer's clips
+    (beyond the thesis)"""
 
 
 @dataclass(frozen=True)
@@ -81,6 +86,23 @@ class Parameters:
     """QP weight of the min and max pairs"""
     alpha_cyclic: float = 0.05
     """QP weight of each cyclic sample pair"""
+    alpha_key: float = 1.0
+    """QP weight of each key pose (shared by the frames of a frame range)"""
+    alpha_smooth: float = 3.0
+    """QP weight of the smoothness term: the output's mean squared frame-to-frame acceleration
+    over the performer's clips, in units of the DOF range, times the number of data pairs"""
+    min_feature_variation: float = 0.05
+    """a candidate feature must vary (standard deviation over the performer's range data) by at
+    least this fraction of its mean magnitude: near-constant ones (segment lengths) differ between
+    performers more than within one (beyond the thesis; 0 keeps every feature)"""
+    max_step_ratio: float = 0.2
+    """step bound: a DOF's mapped output may step per frame, on the performer's clips (99.9th
+    percentile), at most this times the DOF's largest designed step; a faster combination has its
+    slope scaled down about the mean pose (0: no bound; beyond the thesis)"""
+    line_fit: str = "minmax"
+    """each candidate's line: ``"minmax"`` through the min, max and mean points (the thesis) and
+    the key poses, or ``"pairs"``: weighted least squares over every data pair of the QP (with its
+    weights: the cycle samples shape the line too)"""
     mapper: str = "feature"
     """``"feature"`` (the thesis's feature mapping) or ``"svr"`` (support-vector regression)"""
     performer_range_percentile: float = 0.0
@@ -106,6 +128,26 @@ class CyclicPair:
 
 
 @dataclass(frozen=True)
+class KeyPose:
+    """A key-pose correspondence: performer frame(s) <-> a character pose (beyond the thesis).
+
+    The character pose is ``character`` (an animation frame, or the rest pose), with the joints
+    in ``aim`` turned so that their bone points along a direction of the character's facing
+    frame (+X left, +Y up, +Z forward), and those in ``follow`` along a performer segment (in
+    the performer's facing frame) at each of the performer frames.
+    """
+
+    name: str
+    performer: ClipRef
+    """the clip; ``frames`` = [start, stop) in its own frames (a single frame: [f, f + 1])"""
+    character: tuple[str, int] | None = None
+    """(animation, frame at the internal rate), or None for the rest pose"""
+    aim: dict[str, tuple[float, float, float]] = field(default_factory=dict)
+    follow: dict[str, tuple[str, str]] = field(default_factory=dict)
+    weight: float = 1.0
+
+
+@dataclass(frozen=True)
 class PuppetSpec:
     """A designer's spec for one character (see the module docstring)."""
 
@@ -119,6 +161,9 @@ class PuppetSpec:
     parameters: Parameters = field(default_factory=Parameters)
     name: str = ""
     source: str = ""
+    key_poses: tuple[KeyPose, ...] = ()
+    """key-pose correspondences; the rest pair (performer standing <-> character rest pose) is
+    implicit unless one is named ``"rest"``"""
 
     def tags_for(self, joint_names: tuple[str, ...] | list[str]) -> dict[str, tuple[str, ...]]:
         """Performer markers of every joint that a tag pattern matches (exact names first,
@@ -199,12 +244,16 @@ def _parameters(table: dict, path: Path) -> Parameters:
         key = f"parameters.{f.name}"
         if f.name == "weights":
             if not isinstance(v, dict):
-                raise InputError("must be a table {mm, ao, sd, st}", path, field=key)
-            _check_unknown(v, {"mm", "ao", "sd", "st"}, path, key + ".")
+                raise InputError("must be a table {mm, ao, sd, st, kp, hf}", path, field=key)
+            _check_unknown(v, {f.name for f in fields(MappingWeights)}, path, key + ".")
             for k, w in v.items():
                 if not isinstance(w, (int, float)) or w < 0:
                     raise InputError("must be a non-negative number", path, field=f"{key}.{k}")
             kwargs["weights"] = MappingWeights(**{k: float(w) for k, w in v.items()})
+        elif f.name == "line_fit":
+            if v not in ("minmax", "pairs"):
+                raise InputError(f"must be \"minmax\" or \"pairs\", got {v!r}", path, field=key)
+            kwargs[f.name] = v
         elif f.name == "mapper":
             if v not in ("feature", "svr"):
                 raise InputError(f"must be \"feature\" or \"svr\", got {v!r}", path, field=key)
@@ -222,10 +271,81 @@ def _parameters(table: dict, path: Path) -> Parameters:
     return Parameters(**kwargs)
 
 
+def _frame_ref(value: str, path: Path, key: str) -> tuple[str, tuple[int, int] | None]:
+    """``"NAME"``, ``"NAME#f"`` or ``"NAME#a-b"`` -> (NAME, None | (f, f + 1) | (a, b + 1))."""
+    if "#" not in value:
+        return value, None
+    name, _, ref = value.rpartition("#")
+    try:
+        a, _, b = ref.partition("-")
+        lo, hi = int(a), int(b) if b else int(a)
+    except ValueError:
+        raise InputError(f"frame must be #FRAME or #FIRST-LAST, got #{ref}", path, field=key) from None
+    if not name or lo < 0 or hi < lo:
+        raise InputError(f"frame must be #FRAME or #FIRST-LAST with 0 <= FIRST <= LAST, got #{ref}", path, field=key)
+    return name, (lo, hi + 1)
+
+
+def _vector(value: Any, path: Path, key: str) -> tuple[float, float, float]:
+    if not (isinstance(value, list) and len(value) == 3 and all(isinstance(x, (int, float)) and not isinstance(x, bool)
+                                                                 for x in value)) or not any(value):
+        raise InputError("must be a non-zero direction [x, y, z]", path, field=key)
+    return (float(value[0]), float(value[1]), float(value[2]))
+
+
+def _key_poses(value: Any, path: Path) -> tuple[KeyPose, ...]:
+    if not isinstance(value, list):
+        raise InputError("must be an array of tables [[key_poses]]", path, field="key_poses")
+    out = []
+    for k, kp in enumerate(value):
+        where = f"key_poses[{k}]."
+        if not isinstance(kp, dict):
+            raise InputError("must be a table", path, field=f"key_poses[{k}]")
+        _check_unknown(kp, {"name", "performer", "character", "aim", "follow", "weight"}, path, where)
+        perf = _require(kp, "performer", (str, dict), path, where)
+        if isinstance(perf, str):
+            file, frames = _frame_ref(perf, path, where + "performer")
+            clip = ClipRef(file, frames)
+        else:
+            clip = _clip(perf, path, where + "performer")
+        character = None
+        if "character" in kp:
+            cv = _require(kp, "character", str, path, where)
+            anim, fr = _frame_ref(cv, path, where + "character")
+            if fr is not None and fr[1] - fr[0] != 1:
+                raise InputError("must be one animation frame, ANIMATION#FRAME", path, field=where + "character")
+            character = (anim, fr[0] if fr else 0)
+        aim_doc = kp.get("aim", {})
+        follow_doc = kp.get("follow", {})
+        for sub, d in (("aim", aim_doc), ("follow", follow_doc)):
+            if not isinstance(d, dict):
+                raise InputError("must be a table JOINT = ...", path, field=where + sub)
+        aim = {j: _vector(v, path, f"{where}aim.{j}") for j, v in aim_doc.items()}
+        follow = {}
+        for j, v in follow_doc.items():
+            ms = _str_list(v, path, f"{where}follow.{j}")
+            if len(ms) != 2 or any(m not in PERFORMER_JOINTS for m in ms):
+                raise InputError(f"must be two performer markers [from, to] (markers: {', '.join(PERFORMER_JOINTS)})",
+                                 path, field=f"{where}follow.{j}")
+            follow[j] = (ms[0], ms[1])
+        weight = kp.get("weight", 1.0)
+        if not isinstance(weight, (int, float)) or isinstance(weight, bool) or weight < 0:
+            raise InputError("must be a non-negative number", path, field=where + "weight")
+        name = kp.get("name", f"key_pose_{k}")
+        if not isinstance(name, str):
+            raise InputError("must be a string", path, field=where + "name")
+        out.append(KeyPose(name=name, performer=clip, character=character, aim=aim, follow=follow, weight=float(weight)))
+    names = [kp.name for kp in out]
+    if len(set(names)) != len(names):
+        raise InputError(f"key pose names must differ, got {names}", path, field="key_poses")
+    return tuple(out)
+
+
 def parse_spec(doc: dict, path: str | Path = "<spec>") -> PuppetSpec:
     """Validate a parsed TOML document into a :class:`PuppetSpec`; errors name the key."""
     path = Path(path)
-    _check_unknown(doc, {"name", "character", "tags", "cyclic", "range_of_motion", "non_cyclic", "parameters"}, path, "")
+    _check_unknown(doc, {"name", "character", "tags", "cyclic", "range_of_motion", "non_cyclic", "parameters", "key_poses"},
+                   path, "")
     ch = _require(doc, "character", dict, path, "")
     _check_unknown(ch, {"file"}, path, "character.")
     character = _require(ch, "file", str, path, "character.")
@@ -293,6 +413,7 @@ def parse_spec(doc: dict, path: str | Path = "<spec>") -> PuppetSpec:
         non_cyclic=_clip_list(non_cyclic_doc.get("performer", []), path, "non_cyclic.performer"),
         parameters=_parameters(params, path),
         source=str(path),
+        key_poses=_key_poses(doc.get("key_poses", []), path),
     )
 
 

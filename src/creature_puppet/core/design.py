@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .character import Character
+from .key_poses import KeyPoseData
 from .motion import CharacterMotion, DofTable, PerformerMotion
 
 if TYPE_CHECKING:  # config imports core, so the spec types are named for annotations only
@@ -35,6 +36,7 @@ class DesignData:
     cyclic : tuple of (CyclicPair, CharacterMotion, PerformerMotion)
     performer_range : tuple of PerformerMotion — the performer's range-of-motion clips.
     non_cyclic : tuple of PerformerMotion — clips of the background class.
+    key_poses : tuple of KeyPoseData — the key-pose correspondences, the rest pair first.
     """
 
     spec: PuppetSpec
@@ -44,3 +46,4 @@ class DesignData:
     cyclic: tuple[tuple[CyclicPair, CharacterMotion, PerformerMotion], ...]
     performer_range: tuple[PerformerMotion, ...]
     non_cyclic: tuple[PerformerMotion, ...]
+    key_poses: tuple[KeyPoseData, ...] = ()

@@ -20,7 +20,8 @@ import numpy as np
 from ..core.character import Character
 from ..core.design import DesignData
 from ..core.errors import InputError
-from ..core.motion import DofTable, PerformerMotion
+from ..core.key_poses import KeyPoseData, aim_track
+from ..core.motion import DofTable, PerformerMotion, heading_from_positions
 
 if TYPE_CHECKING:  # io imports core only; the spec is read by attribute
     from ..config import PuppetSpec
@@ -118,16 +119,17 @@ def load_character(name: str, data_root: str | Path | None = None, *, fps: float
     return read_gltf(path, fps=fps)
 
 
-def load_performer(name: str, data_root: str | Path | None = None, *, fps: float = 30.0,
+def load_performer(name: str, data_root: str | Path | None = None, *, fps: float | None = 30.0,
                    frames: tuple[int, int] | None = None, where: str = "performer",
                    embedded: EmbeddedAssets | None = None) -> PerformerMotion:
     """A performer clip a spec names (``demo:LABEL`` from ``embedded``, or a file), resampled
-    to ``fps``; ``frames`` = [start, stop) in the clip's own frames, applied before resampling."""
+    to ``fps`` (None: a file keeps its own rate, a demo clip is made at 30 Hz); ``frames`` =
+    [start, stop) in the clip's own frames, applied before resampling."""
     if name.startswith(DEMO_SCHEME):
         label, params = _demo_params(name, where)
         provider = _embedded(name, embedded, where)
         try:
-            motion = provider.performer(label, params, fps=fps)
+            motion = provider.performer(label, params, fps=fps or 30.0)
         except ValueError as e:
             raise InputError(str(e), field=where) from None
     else:
@@ -141,9 +143,87 @@ def load_performer(name: str, data_root: str | Path | None = None, *, fps: float
         if frames[1] > motion.n_frames:
             raise InputError(f"frames {list(frames)} past the clip's {motion.n_frames} frames", field=where)
         motion = motion.slice(*frames)
-    if abs(motion.fps - fps) > 1e-9:
+    if fps is not None and abs(motion.fps - fps) > 1e-9:
         motion = motion.resample(fps)
     return motion
+
+
+#: Rate at which a key pose's frame range is sampled (its first frame always kept).
+KEY_POSE_RATE_HZ = 10.0
+
+
+def load_key_poses(spec: PuppetSpec, character: Character, table: DofTable, standing: PerformerMotion | None,
+                   data_root: str | Path | None = None, *, embedded: EmbeddedAssets | None = None
+                   ) -> tuple[KeyPoseData, ...]:
+    """The spec's ``[[key_poses]]`` loaded (performer clips at the internal rate, the paired
+    frames, the character pose of each), the implicit rest pair first: frame 0 of ``standing``
+    (the first range-of-motion clip) <-> the character's rest pose, unless a key pose is named
+    ``"rest"``."""
+    fps = spec.parameters.fps
+    sk = character.skeleton
+    out: list[KeyPoseData] = []
+    if standing is not None and not any(kp.name == "rest" for kp in spec.key_poses):
+        out.append(KeyPoseData("rest", standing, np.zeros(1, dtype=np.int64), np.zeros((1, table.n_dofs)), implicit=True))
+    for k, kp in enumerate(spec.key_poses):
+        where = f"key_poses[{k}]"
+        native = load_performer(kp.performer.file, data_root, fps=None, where=where + ".performer", embedded=embedded)
+        motion = native if abs(native.fps - fps) < 1e-9 else native.resample(fps)
+        a, b = kp.performer.frames or (0, native.n_frames)
+        if b > native.n_frames:
+            raise InputError(f"frames {a}..{b - 1} past the clip's {native.n_frames} frames", field=where + ".performer")
+        r = fps / native.fps
+        frames = np.unique(np.clip(np.round(np.arange(a, b) * r).astype(np.int64), 0, motion.n_frames - 1))
+        frames = frames[:: max(1, int(round(fps / KEY_POSE_RATE_HZ)))]  # a range: sampled at 10 Hz
+        base = np.zeros(table.n_dofs)
+        if kp.character is not None:
+            anim, f = kp.character
+            try:
+                dofs = character.motion(anim, table).dofs
+            except ValueError as e:
+                raise InputError(str(e), spec.source, field=where + ".character") from None
+            if not 0 <= f < dofs.shape[0]:
+                raise InputError(f"frame {f} past the animation's {dofs.shape[0]} frames", spec.source,
+                                 field=where + ".character")
+            base = dofs[f]
+        aims: dict[int, np.ndarray] = {}
+        for j, v in kp.aim.items():
+            aims[_joint(sk, j, spec, f"{where}.aim.{j}")] = np.asarray(v, dtype=float)
+        follow = {_joint(sk, j, spec, f"{where}.follow.{j}"): ms for j, ms in kp.follow.items()}
+        aims_t = {j: np.broadcast_to(v, (frames.size, 3)) for j, v in aims.items()}
+        if follow:
+            from ..core.conventions import PERFORMER_INDEX
+
+            p = motion.positions[frames]
+            h = heading_from_positions(p)
+            c, s_ = np.cos(-h), np.sin(-h)
+            for j, (m0, m1) in follow.items():
+                d = p[:, PERFORMER_INDEX[m1]] - p[:, PERFORMER_INDEX[m0]]
+                aims_t[j] = np.stack([d[:, 0] * c + d[:, 2] * s_, d[:, 1], -d[:, 0] * s_ + d[:, 2] * c], axis=1)
+        rows = aim_track(sk, table, base, aims_t) if aims_t else np.broadcast_to(base, (frames.size, table.n_dofs)).copy()
+        out.append(KeyPoseData(kp.name, motion, frames, np.asarray(rows, dtype=float), weight=kp.weight))
+    return tuple(out)
+
+
+def _joint(sk, name: str, spec: PuppetSpec, field: str) -> int:
+    try:
+        return sk.index(name)
+    except (KeyError, ValueError):
+        raise InputError(f"no joint {name!r} in the character", spec.source, field=field) from None
+
+
+def widen_table(table: DofTable, key_poses: tuple[KeyPoseData, ...], margin: float) -> DofTable:
+    """``table`` with each DOF's range grown to hold every key pose (plus ``margin`` of its span
+    where a key pose lies outside it)."""
+    from dataclasses import replace
+
+    if not key_poses:
+        return table
+    Y = np.concatenate([kp.dofs for kp in key_poses])
+    span = table.upper - table.lower
+    lo, hi = Y.min(axis=0), Y.max(axis=0)
+    lower = np.where(lo < table.lower, lo - margin * span, table.lower)
+    upper = np.where(hi > table.upper, hi + margin * span, table.upper)
+    return replace(table, lower=lower, upper=upper)
 
 
 def load_design_data(spec: PuppetSpec, data_root: str | Path | None = None, *,
@@ -194,6 +274,9 @@ def load_design_data(spec: PuppetSpec, data_root: str | Path | None = None, *,
     if not perf_range:
         # lacking a range-of-motion recording, the pool of non-cyclic clips stands in (SPEC)
         perf_range = non_cyclic
+    key_poses = load_key_poses(spec, character, table, perf_range[0] if perf_range else None, data_root,
+                               embedded=embedded)
+    table = widen_table(table, key_poses, spec.range_margin)
     return DesignData(
         spec=spec,
         character=character,
@@ -202,4 +285,5 @@ def load_design_data(spec: PuppetSpec, data_root: str | Path | None = None, *,
         cyclic=tuple(cyclic),
         performer_range=perf_range,
         non_cyclic=non_cyclic,
+        key_poses=key_poses,
     )

@@ -105,19 +105,82 @@ def character_cycle(design: DesignData, pair, char_motion, n_samples: int) -> tu
     return samples, character_period_frames(char_motion.dofs, scale=scale, sampled_end_gap=gap)
 
 
+def designed_dof_steps(design: DesignData) -> np.ndarray:
+    """Largest per-frame step of each DOF over the cyclic animations (DOF units, the wrap of
+    each cycle included), floored as the runtime's limiter (:mod:`creature_puppet.core.steps`);
+    shape (n_dofs,)."""
+    from ..core.steps import floored_step_limits
+
+    table = design.table
+    span = np.maximum(table.upper - table.lower, 1e-12)
+    step = np.zeros(table.n_dofs)
+    for _, motion, _ in design.cyclic:
+        d = motion.dofs / span
+        step = np.maximum(step, np.abs(np.diff(np.vstack([d, d[:1]]), axis=0)).max(axis=0))
+    limits, _ = floored_step_limits(step, table.active)
+    return limits * span
+
+
+def key_pose_rows(design: DesignData, spec: PoseFeatureSpec, fps: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The key poses as data pairs: features (n, n_features) of every paired performer frame
+    (computed over the whole clip), the character pose (n, n_dofs) of each, and row weights (n,)
+    (a pose's weight shared by its frames)."""
+    xs, ys, ws = [], [], []
+    for kp in design.key_poses:
+        X = performer_features(kp.performer, spec, fps)
+        xs.append(X[kp.frames])
+        ys.append(kp.dofs)
+        ws.append(np.full(len(kp.frames), kp.weight / max(len(kp.frames), 1)))
+    if not xs:
+        return np.zeros((0, spec.n_features)), np.zeros((0, design.table.n_dofs)), np.zeros(0)
+    return np.concatenate(xs), np.concatenate(ys), np.concatenate(ws)
+
+
+def fold_cycles(cycle, values: np.ndarray, n_samples: int, which: np.ndarray) -> np.ndarray:
+    """Phase samples (n_samples, ...) of per-frame ``values`` averaged over the whole cycles
+    ``which`` (indices into the clip's ``cycle.n_cycles``) of a :class:`PerformerCycle`."""
+    values = np.asarray(values, dtype=float)
+    n = values.shape[0]
+    acc = np.zeros((n_samples,) + values.shape[1:])
+    for c in which:
+        t = np.clip(cycle.start_frame + (c + np.arange(n_samples) / n_samples) * cycle.period_frames, 0, n - 1)
+        i0 = np.clip(np.floor(t).astype(np.int64), 0, max(n - 2, 0))
+        w = (t - i0).reshape((-1,) + (1,) * (values.ndim - 1))
+        acc += values[i0] * (1 - w) + values[np.minimum(i0 + 1, n - 1)] * w
+    return acc / max(len(which), 1)
+
+
+def cycle_blocks(n_cycles: int, n_parts: int) -> np.ndarray:
+    """Block of each whole cycle when a clip's cycles are cut into ``n_parts`` contiguous
+    blocks (n_cycles,), int."""
+    return (np.arange(n_cycles) * n_parts) // max(n_cycles, 1)
+
+
 @dataclass(frozen=True)
 class MappingDesign:
-    """The pose-mapping design inputs plus the facts a report needs."""
+    """The pose-mapping design inputs plus the facts a report needs.
+
+    ``held_out``: with ``hold_out=(k, n)``, the phase-aligned pairs of the held-out cycles of
+    each paired clip (block k of n), in the same phase as the training pairs; else empty.
+    """
 
     inputs: MappingInputs
     feature_spec: PoseFeatureSpec
     phase_shifts: dict[str, int]
     performer_periods_s: dict[str, float]
     character_periods_frames: dict[str, float]
+    held_out: tuple[CyclePair, ...] = ()
 
 
-def build_mapping_inputs(design: DesignData, params: Parameters | None = None) -> MappingDesign:
-    """Arrays of the pose-mapping design for ``design`` (see :class:`MappingInputs`)."""
+def build_mapping_inputs(design: DesignData, params: Parameters | None = None,
+                         hold_out: tuple[int, int] | None = None) -> MappingDesign:
+    """Arrays of the pose-mapping design for ``design`` (see :class:`MappingInputs`).
+
+    ``hold_out=(k, n)`` cuts each paired performer clip's whole cycles into n contiguous blocks
+    and leaves block k out of the design (its frames out of the range data, its cycles out of
+    the cycle pairs); the held-out pairs are returned in :attr:`MappingDesign.held_out`. A clip
+    with fewer than n whole cycles is used whole and not held out.
+    """
     params = params or design.spec.parameters
     fps = params.fps
     fspec = PoseFeatureSpec()
@@ -125,10 +188,32 @@ def build_mapping_inputs(design: DesignData, params: Parameters | None = None) -
     table = design.table
     K = params.phase_samples
 
-    range_clips = list(design.performer_range) + [perf for _, _, perf in design.cyclic]
-    X_range = np.concatenate([performer_features(m, fspec, fps) for m in range_clips])
+    cyc_feats = []
+    for _, _, perf in design.cyclic:
+        pm = perf if abs(perf.fps - fps) < 1e-9 else perf.resample(fps)
+        cyc = performer_cycle(pm)
+        Xf = performer_features(pm, fspec, fps)
+        train = np.arange(cyc.n_cycles)
+        keep = np.ones(Xf.shape[0], dtype=bool)
+        test = None
+        if hold_out is not None and cyc.n_cycles >= hold_out[1]:
+            blocks = cycle_blocks(cyc.n_cycles, hold_out[1])
+            test, train = train[blocks == hold_out[0]], train[blocks != hold_out[0]]
+            a = int(np.floor(cyc.start_frame + test[0] * cyc.period_frames))
+            b = int(np.ceil(cyc.start_frame + (test[-1] + 1) * cyc.period_frames)) + 1
+            keep[a:b] = False
+        cyc_feats.append((cyc, Xf, train, test, keep))
+    X_clips = [performer_features(m, fspec, fps) for m in design.performer_range]
+    for _, Xf, _, _, keep in cyc_feats:  # the frames kept, as contiguous pieces
+        edges = np.flatnonzero(np.diff(np.concatenate([[0], keep.astype(np.int8), [0]])))
+        X_clips += [Xf[a:b] for a, b in zip(edges[::2], edges[1::2], strict=True)]
+    X_range = np.concatenate(X_clips)
+    X_accel = np.concatenate([np.diff(x, n=2, axis=0) for x in X_clips if x.shape[0] > 2] or [np.zeros((0, fspec.n_features))])
+    X_step = np.concatenate([np.diff(x, axis=0) for x in X_clips if x.shape[0] > 1] or [np.zeros((0, fspec.n_features))])
     Y_range = design.range_dofs
-    y_min, y_max = Y_range.min(0), Y_range.max(0)
+    key_X, key_Y, key_w = key_pose_rows(design, fspec, fps)
+    y_min = np.minimum(Y_range.min(0), key_Y.min(0)) if len(key_Y) else Y_range.min(0)
+    y_max = np.maximum(Y_range.max(0), key_Y.max(0)) if len(key_Y) else Y_range.max(0)
 
     markers = joint_markers(design)
     mappable = fspec.mappable
@@ -138,13 +223,10 @@ def build_mapping_inputs(design: DesignData, params: Parameters | None = None) -
         by_markers[ms] = cols[mappable[cols]]
     candidates = [by_markers[markers[int(j)]] for j in table.joints]
 
-    cycles, shifts, periods, cperiods = [], {}, {}, {}
+    cycles, held, shifts, periods, cperiods = [], [], {}, {}, {}
     base_cols = np.flatnonzero([("(" not in n) and (".root_pos." in n or ".disp_parent." in n) for n in fspec.names])
-    for pair, char_motion, perf in design.cyclic:
-        pm = perf if abs(perf.fps - fps) < 1e-9 else perf.resample(fps)
-        cyc = performer_cycle(pm)
-        Xf = performer_features(pm, fspec, fps)
-        Xc = cyc.fold(Xf, K)
+    for (pair, char_motion, perf), (cyc, Xf, train, test, _) in zip(design.cyclic, cyc_feats, strict=True):
+        Xc = fold_cycles(cyc, Xf, K, train)
         Yc, cperiods[pair.name] = character_cycle(design, pair, char_motion, K)
         moving = np.flatnonzero(table.active & (np.ptp(Yc, axis=0) > 0.02 * np.maximum(y_max - y_min, 1e-12)))
         tagged_cols = np.unique(np.concatenate([candidates[i] for i in moving])) if moving.size else np.array([], int)
@@ -154,6 +236,8 @@ def build_mapping_inputs(design: DesignData, params: Parameters | None = None) -
         shifts[label] = s
         periods[label] = cyc.period_s
         cycles.append(CyclePair(label, np.roll(Xc, -s, axis=0), Yc))
+        if test is not None:
+            held.append(CyclePair(label, np.roll(fold_cycles(cyc, Xf, K, test), -s, axis=0), Yc))
 
     inputs = MappingInputs(
         X_range=X_range,
@@ -169,8 +253,14 @@ def build_mapping_inputs(design: DesignData, params: Parameters | None = None) -
         cycles=tuple(cycles),
         feature_names=fspec.names,
         dof_names=table.names,
+        key_X=key_X,
+        key_Y=key_Y,
+        key_w=key_w,
+        X_accel=X_accel,
+        X_step=X_step,
+        dof_step_limits=designed_dof_steps(design),
     )
-    return MappingDesign(inputs, fspec, shifts, periods, cperiods)
+    return MappingDesign(inputs, fspec, shifts, periods, cperiods, tuple(held))
 
 
 def design_pose_mapping(
@@ -189,7 +279,9 @@ __all__ = [
     "MappingDesign",
     "build_mapping_inputs",
     "design_pose_mapping",
+    "designed_dof_steps",
     "dof_directions",
     "joint_markers",
+    "key_pose_rows",
     "performer_features",
 ]
