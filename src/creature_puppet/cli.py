@@ -452,7 +452,11 @@ def cmd_explain_mapping(args: argparse.Namespace) -> int:
             print(f"{label:<28} {names[d.features[k]]:<44} {'+' if d.sign[k] > 0 else '-':>4} {d.beta[k]:6.3f} "
                   f"{d.e_total[k]:7.3f} {d.e_mm[k]:7.4f} {d.e_ao[k]:6.3f} {d.e_sd[k]:6.3f} {d.e_st[k]:7.4f}")
         print(f"{'':<28} ({d.n_candidates} candidates scored, {len(d.features)} kept"
-              f"{', cyclic DOF' if d.cyclic else ''})")
+              f"{', cyclic DOF' if d.cyclic else ''}{f', step bound x{d.gain:.2f}' if d.gain < 1 else ''})")
+    from .mapping.quality import format_quality
+
+    for line in format_quality(model.design.get("mapping_quality")):
+        print(line)
     return 0
 
 

@@ -13,6 +13,7 @@ from .config import load_spec
 from .core.character import Character
 from .io.files import plain_json
 from .mapping.design import design_pose_mapping
+from .mapping.quality import mapping_quality
 from .model import ModelFacts, PuppetModel
 
 
@@ -45,6 +46,12 @@ def train(
     times["pose_mapping_s"] = time.perf_counter() - t
     say(f"  {len(getattr(mapping, 'diagnostics', {}) or getattr(mapping, 'dofs', {}))} DOFs mapped "
         f"({times['pose_mapping_s']:.2f} s)")
+    t = time.perf_counter()
+    quality = mapping_quality(design, mapping, md)
+    times["mapping_quality_s"] = time.perf_counter() - t
+    say("  held-out cycles (mapping / mean pose): " + ", ".join(
+        f"{k} {v['mapping']:.3f} / {v['mean_pose']:.3f}" for k, v in quality["held_out_cycles"].items())
+        + f" ({times['mapping_quality_s']:.2f} s)")
 
     t = time.perf_counter()
     say("motion classifier ...")
@@ -85,6 +92,7 @@ def train(
             "phase_shifts": md.phase_shifts,
             "performer_periods_s": md.performer_periods_s,
             "character_periods_frames": md.character_periods_frames,
+            "mapping_quality": plain_json(quality),
             "character_file": spec.character,
             "gait_speeds": speeds,
             "feet": feet,

@@ -53,6 +53,18 @@ def bone_child(skeleton: Skeleton, joint: int) -> int:
     return kids[int(np.argmax(n_desc))]
 
 
+def _chain_world(skeleton: Skeleton, lr: np.ndarray, lt: np.ndarray, joint: int) -> tuple[np.ndarray, np.ndarray]:
+    """World rotation (n, 4) and position (n, 3) of ``joint`` from local transforms (n, n_joints, 4 / 3),
+    composing only its ancestors (the skeleton's rest scales are taken as 1)."""
+    chain = skeleton.ancestors(joint)[::-1] + [joint]
+    q = lr[:, chain[0]]
+    t = lt[:, chain[0]]
+    for k in chain[1:]:
+        t = t + quat.rotate(q, lt[:, k])
+        q = quat.mul(q, lr[:, k])
+    return q, t
+
+
 def facing_rotation(heading: float) -> np.ndarray:
     """Quaternion (4,) turning a facing-frame direction (+Z forward) into the world, for a body
     facing ``heading`` radians about +Y."""
@@ -60,7 +72,7 @@ def facing_rotation(heading: float) -> np.ndarray:
 
 
 def aim_pose(skeleton: Skeleton, table: DofTable, base: np.ndarray, aims: dict[int, np.ndarray],
-             heading: float = 0.0) -> np.ndarray:
+             heading: float = 0.0, children: dict[int, int] | None = None) -> np.ndarray:
     """Poses from ``base`` with each joint in ``aims`` turned (shortest arc) so that its bone
     (joint -> :func:`bone_child`) points along the facing-frame direction given; the facing frame
     is turned by ``heading`` about +Y. Parents are aimed before their children. Joints without
@@ -70,6 +82,7 @@ def aim_pose(skeleton: Skeleton, table: DofTable, base: np.ndarray, aims: dict[i
     ----------
     base : ndarray of shape (n_dofs,) or (n, n_dofs)
     aims : dict of joint index -> ndarray of shape (3,) or (n, 3)
+    children : the :func:`bone_child` of each aimed joint, if known
 
     Returns
     -------
@@ -80,18 +93,19 @@ def aim_pose(skeleton: Skeleton, table: DofTable, base: np.ndarray, aims: dict[i
     dofs = np.array(np.broadcast_to(np.atleast_2d(base), (n, table.n_dofs)))
     rot_of = {int(j) for j, t in zip(table.joints, table.is_translation, strict=True) if not t}
     face = facing_rotation(heading)
+    children = children or {j: bone_child(skeleton, j) for j in aims}
     for j in sorted(aims, key=lambda j: len(skeleton.ancestors(j))):
-        c = bone_child(skeleton, j)
+        c = children[j]
         if c < 0 or j not in rot_of:
             continue
         target = quat.rotate(face, np.broadcast_to(np.asarray(aims[j], dtype=float), (n, 3)))
         lr, lt = local_from_dofs(skeleton, table, dofs)
-        wr, wp = skeleton.forward_kinematics(lr, lt)
-        d = wp[:, c] - wp[:, j]
+        p = skeleton.parents[j]
+        wparent, _ = _chain_world(skeleton, lr, lt, p) if p >= 0 else (quat.identity((n,)), None)
+        wj, pj = _chain_world(skeleton, lr, lt, j)
+        d = quat.rotate(wj, lt[:, c])  # the bone, joint -> child, in the world
         ok = (np.linalg.norm(d, axis=1) > 1e-12) & (np.linalg.norm(target, axis=1) > 1e-12)
         delta = quat.between(d, target)
-        p = skeleton.parents[j]
-        wparent = wr[:, p] if p >= 0 else quat.identity((n,))
         # new world rotation delta * W_j, as a local rotation: W_p^-1 delta W_p L_j
         lr = lr.copy()
         lr[:, j] = quat.normalize(quat.mul(quat.mul(quat.conjugate(wparent), quat.mul(delta, wparent)), lr[:, j]))
@@ -114,9 +128,11 @@ def aim_track(skeleton: Skeleton, table: DofTable, base: np.ndarray, aims: dict[
     n = max(np.atleast_2d(v).shape[0] for v in aims.values()) if aims else 1
     out = np.empty((n, table.n_dofs))
     prev = np.asarray(base, dtype=float)
+    children = {j: bone_child(skeleton, j) for j in aims}
+    seq = {j: np.atleast_2d(np.asarray(v, dtype=float)) for j, v in aims.items()}
     for t in range(n):
-        prev = aim_pose(skeleton, table, prev, {j: np.atleast_2d(v)[min(t, np.atleast_2d(v).shape[0] - 1)]
-                                                 for j, v in aims.items()}, heading)
+        prev = aim_pose(skeleton, table, prev, {j: v[min(t, v.shape[0] - 1)] for j, v in seq.items()}, heading,
+                        children)
         out[t] = prev
     rot = np.flatnonzero(~table.is_translation)
     joints = np.unique(table.joints[rot])

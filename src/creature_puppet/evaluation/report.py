@@ -10,6 +10,7 @@ from typing import Any
 
 from ..io.files import plain_json, write_text_atomic
 from .table import format_table71
+from .mapping_report import mapping_lines
 
 __all__ = ["format_report", "write_report"]
 
@@ -138,6 +139,7 @@ def _spec_section(name: str, s: dict, plots: dict[str, str]) -> list[str]:
         L += _table(["segment", "method", "ticks", "unit acc", "phase err", "duty err", "cycle ratio", "new poses",
                      "following", "pops", "latency (frames)"], rows)
         L.append("")
+    L += mapping_lines(s)
     for label, rel in plots.items():
         L.append(f"![{label}]({rel})")
     L.append("")

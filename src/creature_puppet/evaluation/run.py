@@ -52,6 +52,7 @@ from ..core.conventions import LIMB_SEGMENTS, PERFORMER_INDEX
 from ..core.motion import local_from_dofs
 from ..runtime.puppeteer import NON_CYCLIC, Performance, Puppeteer
 from .footfall import Footfall, body_size, footfall_pattern, pattern_errors, select_feet, stance_flags
+from .mapping_report import gesture_peaks, peak_summary
 from .methods import METHODS, designed_frames, motion_cycle, run_method
 from .metrics import (
     confusion_matrix,
@@ -664,6 +665,8 @@ def run_evaluation(
                 "segments": [{"name": s, "start": a, "stop": b,
                               "methods": {m: _range_summary(ctx, ms, a, b, thr) for m, ms in measured.items()}}
                              for a, b, s in clip.segments] if len(clip.segments) > 1 else [],
+                "gesture_peaks": gesture_peaks(c.name, clip.segments, measured["hybrid"].perf.performer,
+                                               {m: ms.cosines for m, ms in measured.items()}) if ctx.humanoid else {},
             }
             if timeline is None or (len(clip.segments) > 1 and timeline_single):
                 timeline, timeline_single = _timeline_series(ctx, clip, measured), len(clip.segments) == 1
@@ -687,6 +690,8 @@ def run_evaluation(
                 "graph_vertices": int(g.n_vertices),
             },
             "methods": {m: _aggregate(ctx, m, runs, thr) for m, runs in per_method.items()},
+            "mapping_quality": model.design.get("mapping_quality"),
+            "gesture_peaks": peak_summary(clip_out),
             "clips": clip_out,
             "series": {"timeline": timeline, "footfall": footfall},
         }

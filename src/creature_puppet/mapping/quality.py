@@ -20,7 +20,7 @@ from .design import build_mapping_inputs, performer_features
 from .feature_mapping import design_feature_mapping
 from .svr import design_svr_mapping
 
-__all__ = ["held_out_cycle_errors", "key_pose_errors", "mapping_quality", "range_rms"]
+__all__ = ["format_quality", "held_out_cycle_errors", "key_pose_errors", "mapping_quality", "range_rms"]
 
 
 def range_rms(pred: np.ndarray, truth: np.ndarray, span: np.ndarray, active: np.ndarray) -> float:
@@ -79,3 +79,19 @@ def mapping_quality(design: DesignData, mapping, md, params: Parameters | None =
     """Held-out cycle errors and key-pose errors of a designed mapping, as plain data."""
     return {"held_out_cycles": held_out_cycle_errors(design, params),
             "key_poses": key_pose_errors(design, mapping, md)}
+
+
+def format_quality(quality: dict | None) -> list[str]:
+    """Text lines of a :func:`mapping_quality` result (``explain-mapping``); a note when the
+    model predates it."""
+    if not quality:
+        return ["(no mapping-quality figures in this model: train it again)"]
+    lines = ["held-out paired cycles (phase-aligned RMS error, range units; designed without the cycles measured):"]
+    for name, v in quality.get("held_out_cycles", {}).items():
+        lines.append(f"  {name:<44} mapping {v['mapping']:.3f}  mean pose {v['mean_pose']:.3f}  ratio {v['ratio']:.2f}")
+    if not quality.get("held_out_cycles"):
+        lines.append("  (no paired clip has two whole cycles)")
+    lines.append("key poses (RMS error, range units, in the fit):")
+    for name, v in quality.get("key_poses", {}).items():
+        lines.append(f"  {name:<44} {v['error']:.3f}  ({v['frames']} frames{', implicit rest pair' if v['implicit'] else ''})")
+    return lines
