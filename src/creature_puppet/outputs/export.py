@@ -88,7 +88,7 @@ def write_report(path: str | Path, model, perf: Performance) -> None:
         json.dump(performance_report(model, perf), f, indent=1)
 
 
-def _preview_frames(model, perf: Performance, *, size_px=(720, 360), every: int = 1, first_frame: int = 0):
+def _preview_frames(model, perf: Performance, *, size_px=(720, 360), every: int = 1, first_frame: int = 0, camera=None):
     import matplotlib
 
     matplotlib.use("Agg", force=False)
@@ -97,7 +97,7 @@ def _preview_frames(model, perf: Performance, *, size_px=(720, 360), every: int 
     from .render import Camera, _fit, draw_mesh, draw_performer, skinned_vertices
 
     anim = performance_animation(model, perf)
-    cam = Camera(azimuth_deg=35.0, elevation_deg=12.0)
+    cam = camera or Camera(azimuth_deg=35.0, elevation_deg=12.0)
     R = cam.rotation()
     c = model.character
     # fixed framing: the creature in place (its own travel is shown by a moving floor mark)
@@ -140,9 +140,10 @@ def _preview_frames(model, perf: Performance, *, size_px=(720, 360), every: int 
 
 
 def write_preview(path: str | Path, model, perf: Performance, *, fps: float = 15.0, size_px=(720, 360),
-                  frame: int | None = None) -> int:
+                  frame: int | None = None, camera=None) -> int:
     """A side-by-side preview, performer | creature: ``.gif`` (animated, at ``fps``) or ``.png``
-    (``frame``, default the middle one). Returns the number of frames drawn."""
+    (``frame``, default the middle one); ``camera``: a :class:`~creature_puppet.outputs.render.Camera`
+    (default azimuth 35, elevation 12 degrees). Returns the number of frames drawn."""
     from PIL import Image
 
     path = Path(path)
@@ -154,13 +155,13 @@ def write_preview(path: str | Path, model, perf: Performance, *, fps: float = 15
         sub = Performance(perf.fps, perf.dofs[mid:mid + 1], perf.root_position[mid:mid + 1], perf.root_yaw[mid:mid + 1],
                           perf.labels[mid:mid + 1], perf.vertices[mid:mid + 1], perf.from_graph[mid:mid + 1],
                           perf.step_s[mid:mid + 1], perf.performer[mid:mid + 1])
-        img = next(_preview_frames(model, sub, size_px=size_px, first_frame=mid))
+        img = next(_preview_frames(model, sub, size_px=size_px, first_frame=mid, camera=camera))
         with atomic_write(path, "wb") as f:
             Image.fromarray(img).save(f, format="PNG")
         return 1
     every = max(1, int(round(perf.fps / fps)))
     frames = [Image.fromarray(a).convert("P", palette=Image.ADAPTIVE, colors=64)
-              for a in _preview_frames(model, perf, size_px=size_px, every=every)]
+              for a in _preview_frames(model, perf, size_px=size_px, every=every, camera=camera)]
     with atomic_write(path, "wb") as f:
         frames[0].save(f, format="GIF", save_all=True, append_images=frames[1:], duration=int(1000 * every / perf.fps),
                        loop=0, optimize=True)
