@@ -1,0 +1,139 @@
+"""Key-pose correspondences, smoothness by design and the mapping's held-out figures (issue 13),
+on the real RobotExpressive and Fox specs."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from creature_puppet.assets import load_design_data
+from creature_puppet.config import load_spec, parse_spec
+from creature_puppet.core import InputError
+from creature_puppet.core.conventions import LIMB_SEGMENTS, PERFORMER_INDEX
+from creature_puppet.core.key_poses import aim_pose, bone_child
+from creature_puppet.core.motion import heading_from_positions, local_from_dofs
+from creature_puppet.evaluation.metrics import limb_cosines
+from creature_puppet.evaluation.run import HUMANOID_JOINT_MAPS
+from creature_puppet.io.performer import read_performer
+from creature_puppet.mapping.design import build_mapping_inputs, design_pose_mapping, designed_dof_steps, performer_features
+from creature_puppet.mapping.quality import format_quality, held_out_cycle_errors, key_pose_errors
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+BASE = {"character": {"file": "demo:creature"}, "tags": {"*": ["torso"]},
+        "cyclic": [{"name": "walk", "animation": "walk", "performer": "demo:walk"}]}
+
+
+@pytest.fixture(scope="module")
+def robot(data_root):
+    design = load_design_data(load_spec(EXAMPLES / "robot.toml"), data_root)
+    mapping, md = design_pose_mapping(design)
+    return design, mapping, md
+
+
+@pytest.fixture(scope="module")
+def fox(data_root):
+    design = load_design_data(load_spec(EXAMPLES / "fox.toml"), data_root)
+    mapping, md = design_pose_mapping(design)
+    return design, mapping, md
+
+
+def _robot_cosines(design, mapping, md, motion):
+    sk = design.character.skeleton
+    y = mapping.predict(performer_features(motion, md.feature_spec, 30.0))
+    pos = sk.forward_kinematics(*local_from_dofs(sk, design.table, y))[1]
+    ci = {k: sk.index(v) for k, v in HUMANOID_JOINT_MAPS["RobotExpressive"].items()}
+    segs = [(PERFORMER_INDEX[a], PERFORMER_INDEX[b], ci[a], ci[b]) for a, b in LIMB_SEGMENTS]
+    side = (pos[:, ci["r_hip"]] - pos[:, ci["l_hip"]]) + (pos[:, ci["r_shoulder"]] - pos[:, ci["l_shoulder"]])
+    return limb_cosines(motion.positions, pos, heading_from_positions(motion.positions),
+                        np.arctan2(side[:, 2], -side[:, 0]), segs)
+
+
+def test_key_poses_parse_with_frames_and_errors_name_the_key():
+    doc = dict(BASE, key_poses=[{"name": "up", "performer": "a.bvh#3-5", "character": "walk#2",
+                                 "aim": {"j": [0, 1, 0]}, "follow": {"k": ["l_elbow", "l_hand"]}, "weight": 2}])
+    kp = parse_spec(doc, "s.toml").key_poses[0]
+    assert (kp.performer.file, kp.performer.frames, kp.character, kp.weight) == ("a.bvh", (3, 6), ("walk", 2), 2.0)
+    assert kp.aim == {"j": (0.0, 1.0, 0.0)} and kp.follow == {"k": ("l_elbow", "l_hand")}
+    for bad, field in [({"performer": "a.bvh#x"}, "key_poses[0].performer"),
+                       ({"performer": "a.bvh", "follow": {"k": ["nose", "l_hand"]}}, "key_poses[0].follow.k"),
+                       ({"performer": "a.bvh", "aim": {"k": [0, 0, 0]}}, "key_poses[0].aim.k"),
+                       ({"performer": "a.bvh", "character": "walk#1-3"}, "key_poses[0].character"),
+                       ({"file": "a.bvh"}, "key_poses[0].file")]:
+        with pytest.raises(InputError) as e:
+            parse_spec(dict(BASE, key_poses=[bad]), "s.toml")
+        assert e.value.field == field
+
+
+def test_aim_points_the_bone_where_asked(robot):
+    design, _, _ = robot
+    sk, table = design.character.skeleton, design.table
+    j = sk.index("UpperArmL")
+    target = np.array([0.3, 1.0, 0.2])
+    dofs = aim_pose(sk, table, np.zeros(table.n_dofs), {j: target})
+    pos = sk.forward_kinematics(*local_from_dofs(sk, table, dofs))[1]
+    bone = pos[bone_child(sk, j)] - pos[j]
+    assert np.allclose(bone / np.linalg.norm(bone), target / np.linalg.norm(target), atol=1e-6)
+    moved = np.flatnonzero(np.abs(dofs) > 1e-12)
+    assert set(table.joints[moved]) == {j}  # only the aimed joint turns
+
+
+def test_key_poses_are_loaded_with_the_rest_pair_and_widen_the_ranges(robot, fox):
+    design, _, _ = robot
+    names = [kp.name for kp in design.key_poses]
+    assert names[0] == "rest" and not design.key_poses[0].implicit and "arms up" in names
+    every = np.concatenate([kp.dofs for kp in design.key_poses])
+    assert np.all(every >= design.table.lower - 1e-9) and np.all(every <= design.table.upper + 1e-9)
+    fdesign = fox[0]
+    assert fdesign.key_poses[0].implicit and np.all(fdesign.key_poses[0].dofs == 0)  # Fox: standing <-> rest pose
+
+
+def test_robot_copies_raised_arms_of_a_take_in_no_spec(robot, data_root):
+    # issue 13: the arms stayed down (forearm cosine -0.85 at the peak); this take is in no spec
+    design, mapping, md = robot
+    m = read_performer(data_root / "human/bandai/dataset-2_raise-up-both-hands_normal_002.bvh", fps=30.0)
+    cos = _robot_cosines(design, mapping, md, m)
+    peak = int(np.argmax(np.minimum(m.joint("l_hand")[:, 1], m.joint("r_hand")[:, 1])))
+    assert cos[peak, :4].mean() >= 0.8  # measured 0.93
+    assert cos.mean() >= 0.9
+
+
+def test_robot_limbs_follow_a_cmu_walk(robot, data_root):
+    design, mapping, md = robot
+    m = read_performer(data_root / "human/cmu/cmu_05_01_walk.bvh", fps=30.0)
+    assert _robot_cosines(design, mapping, md, m).mean() >= 0.85
+
+
+def test_fox_mapping_does_not_pop_on_fast_gestures(fox, data_root):
+    # without the runtime's limiter, the mapping's own steps stay under 1.5x the designed maximum
+    design, mapping, md = fox
+    limit = designed_dof_steps(design)
+    act = design.table.active
+    for clip in ("dataset-2_wave-both-hands_active_001", "dataset-2_raise-up-left-hand_active_001",
+                 "dataset-1_byebye_happy_001"):
+        m = read_performer(data_root / f"human/bandai/{clip}.bvh", fps=30.0)
+        y = mapping.predict(performer_features(m, md.feature_spec, 30.0))
+        steps = np.abs(np.diff(y[:, act], axis=0)) / limit[act]
+        assert np.count_nonzero((steps > 1.5).any(axis=1)) == 0, clip
+    gains = [d.gain for d in mapping.diagnostics.values()]
+    assert min(gains) < 1.0 <= max(gains)  # the step bound acts on some DOFs, not all
+
+
+def test_held_out_cycles_are_left_out_of_the_design(fox):
+    design, _, md = fox
+    held = build_mapping_inputs(design, hold_out=(1, 2))
+    assert [c.name for c in held.held_out] == [c.name for c in md.inputs.cycles]
+    assert held.inputs.X_range.shape[0] < md.inputs.X_range.shape[0]
+    for tr, te in zip(held.inputs.cycles, held.held_out, strict=True):
+        assert not np.allclose(tr.X, te.X) and np.array_equal(tr.Y, te.Y)
+
+
+def test_quality_figures_are_reported(robot):
+    design, mapping, md = robot
+    held = held_out_cycle_errors(design)
+    assert set(held) == {c.name for c in md.inputs.cycles}
+    for v in held.values():
+        assert 0 < v["mapping"] < 1 and 0 < v["mean_pose"] < 1 and v["folds"] == 2
+    kp = key_pose_errors(design, mapping, md)
+    assert kp["arms up"]["error"] < 0.1 and kp["arms up"]["frames"] > 10  # measured 0.038 over 17 frames
+    text = "\n".join(format_quality({"held_out_cycles": held, "key_poses": kp}))
+    assert "arms up" in text and "walk:" in text
