@@ -99,6 +99,15 @@ class Parameters:
     """step bound: a DOF's mapped output may step per frame, on the performer's clips (99.9th
     percentile), at most this times the DOF's largest designed step; a faster combination has its
     slope scaled down about the mean pose (0: no bound; beyond the thesis)"""
+    cycle_features: int = 0
+    """cycle correction: for DOFs that move in a cyclic animation, a ridge regression of the
+    combination's residual on the paired cycles over this many smooth candidate features (0: off,
+    the thesis; beyond it)"""
+    cycle_ridge: float = 0.1
+    """cycle correction: ridge strength on the standardised features, per cycle sample"""
+    cycle_anchor: float = 1.0
+    """cycle correction: weight (relative to the cycle samples) of keeping the correction at zero
+    on the performer's non-cyclic range clips"""
     line_fit: str = "minmax"
     """each candidate's line: ``"minmax"`` through the min, max and mean points (the thesis) and
     the key poses, or ``"pairs"``: weighted least squares over every data pair of the QP (with its
@@ -257,6 +266,10 @@ def _parameters(table: dict, path: Path) -> Parameters:
         elif f.name == "mapper":
             if v not in ("feature", "svr"):
                 raise InputError(f"must be \"feature\" or \"svr\", got {v!r}", path, field=key)
+            kwargs[f.name] = v
+        elif f.name == "cycle_features":
+            if not isinstance(v, int) or isinstance(v, bool) or v < 0:
+                raise InputError("must be an integer >= 0", path, field=key)
             kwargs[f.name] = v
         elif f.name in ("unit_frames", "phase_samples", "max_candidates"):
             if not isinstance(v, int) or isinstance(v, bool) or v < 2:

@@ -137,3 +137,15 @@ def test_quality_figures_are_reported(robot):
     assert kp["arms up"]["error"] < 0.1 and kp["arms up"]["frames"] > 10  # measured 0.038 over 17 frames
     text = "\n".join(format_quality({"held_out_cycles": held, "key_poses": kp}))
     assert "arms up" in text and "walk:" in text
+
+
+def test_cycle_correction_fits_held_out_cycles_better(fox):
+    # the option trades smoothness for the cycles' shape (docs/spec.md); off by default
+    import dataclasses
+
+    design = fox[0]
+    base = held_out_cycle_errors(design)
+    params = dataclasses.replace(design.spec.parameters, cycle_features=40, cycle_ridge=0.03, cycle_anchor=0.3)
+    corrected = held_out_cycle_errors(design, params)
+    walk = next(k for k in base if k.startswith("walk:"))
+    assert corrected[walk]["ratio"] < 0.75 < base[walk]["ratio"]  # measured 0.57 vs 0.92

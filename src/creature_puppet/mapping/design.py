@@ -204,6 +204,7 @@ def build_mapping_inputs(design: DesignData, params: Parameters | None = None,
             keep[a:b] = False
         cyc_feats.append((cyc, Xf, train, test, keep))
     X_clips = [performer_features(m, fspec, fps) for m in design.performer_range]
+    X_anchor = np.concatenate(X_clips) if X_clips else None
     for _, Xf, _, _, keep in cyc_feats:  # the frames kept, as contiguous pieces
         edges = np.flatnonzero(np.diff(np.concatenate([[0], keep.astype(np.int8), [0]])))
         X_clips += [Xf[a:b] for a, b in zip(edges[::2], edges[1::2], strict=True)]
@@ -259,6 +260,7 @@ def build_mapping_inputs(design: DesignData, params: Parameters | None = None,
         X_accel=X_accel,
         X_step=X_step,
         dof_step_limits=designed_dof_steps(design),
+        X_anchor=X_anchor,
     )
     return MappingDesign(inputs, fspec, shifts, periods, cperiods, tuple(held))
 

@@ -76,6 +76,8 @@ class MappingInputs:
         each performer clip, for the step bound; empty: none.
     dof_step_limits : ndarray of shape (n_dofs,) — largest designed per-frame step of each DOF
         (DOF units, floored as the runtime's limiter); None: no step bound.
+    X_anchor : ndarray of shape (n_anchor, n_features) — performer features of the non-cyclic
+        range-of-motion clips, where the cycle correction is pulled to zero; None: no anchor.
     """
 
     X_range: np.ndarray
@@ -97,6 +99,7 @@ class MappingInputs:
     X_accel: np.ndarray | None = None
     X_step: np.ndarray | None = None
     dof_step_limits: np.ndarray | None = None
+    X_anchor: np.ndarray | None = None
 
 
 @dataclass(frozen=True)
@@ -397,6 +400,48 @@ def solve_simplex_qp(F: np.ndarray, y: np.ndarray, w: np.ndarray, S: np.ndarray 
     return beta / beta.sum()
 
 
+def _cycle_correction(inputs: MappingInputs, params: Parameters, i: int, cand: np.ndarray, e_hf: np.ndarray,
+                      used: np.ndarray, slope: np.ndarray, intercept: float, x_mean: np.ndarray, sigma: np.ndarray
+                      ) -> tuple[np.ndarray, np.ndarray, float]:
+    """Add to DOF ``i``'s combination a ridge regression of its residual on the paired cycles.
+
+    The ``params.cycle_features`` smooth candidates (E_HF <= 1) most correlated with the residual
+    over the pooled cycle samples, standardised by the performer's range data, fit that residual
+    (ridge ``params.cycle_ridge`` times the sample count) while their contribution is pulled to
+    zero on the non-cyclic range data (``X_anchor``, weight ``params.cycle_anchor`` relative to
+    the cycle samples): the thesis's combination keeps the non-cyclic poses, the correction adds
+    the cycles' own shape. Returns the columns, slopes and intercept of the corrected row.
+    """
+    Xc = np.vstack([c.X for c in inputs.cycles])
+    yc = np.concatenate([c.Y[:, i] for c in inputs.cycles])
+    r = yc - (Xc[:, used] @ slope + intercept)
+    pool = cand[e_hf <= 1.0]
+    if pool.size == 0 or not np.any(np.abs(r) > 1e-12):
+        return used, slope, intercept
+    mu, sd = x_mean[pool], np.maximum(sigma[pool], 1e-12)
+    Z = (Xc[:, pool] - mu) / sd
+    zc = Z - Z.mean(axis=0)
+    rc = r - r.mean()
+    corr = np.abs(zc.T @ rc) / np.maximum(np.linalg.norm(zc, axis=0) * np.linalg.norm(rc), 1e-12)
+    top = np.argsort(-corr)[: params.cycle_features]
+    cols, Zt = pool[top], np.hstack([Z[:, top], np.ones((Z.shape[0], 1))])
+    n = Zt.shape[0]
+    reg = params.cycle_ridge * n * np.eye(top.size + 1)
+    reg[-1, -1] = 1e-9 * n
+    G = Zt.T @ Zt + reg
+    anchor = inputs.X_anchor
+    if anchor is not None and len(anchor) and params.cycle_anchor > 0:
+        Za = np.hstack([(anchor[:, cols] - mu[top]) / sd[top], np.ones((anchor.shape[0], 1))])
+        G += params.cycle_anchor * n / Za.shape[0] * (Za.T @ Za)
+    w = np.linalg.solve(G, Zt.T @ r)
+    add = w[:-1] / sd[top]
+    merged = dict(zip(used.tolist(), slope.tolist(), strict=True))
+    for c, v in zip(cols.tolist(), add.tolist(), strict=True):
+        merged[c] = merged.get(c, 0.0) + v
+    keys = np.array(sorted(merged), dtype=np.int64)
+    return keys, np.array([merged[k] for k in keys.tolist()]), intercept + float(w[-1] - mu[top] / sd[top] @ w[:-1])
+
+
 def design_feature_mapping(inputs: MappingInputs, params: Parameters | None = None) -> PoseMapping:
     """Score candidates, keep the best, solve the QP for each active DOF, assemble ``A`` and ``b``.
 
@@ -509,8 +554,12 @@ def design_feature_mapping(inputs: MappingInputs, params: Parameters | None = No
                 centre = float(x_mean_all[kc[nz]] @ slope)
                 intercept += (1.0 - gain) * centre
                 slope = slope * gain
-        rows.extend([i] * int(nz.sum()))
-        cols.extend(kc[nz].tolist())
+        used = kc[nz]
+        if moving and params.cycle_features > 0:
+            used, slope, intercept = _cycle_correction(inputs, params, i, cand, e_hf, used, slope, intercept,
+                                                       x_mean_all, sigma_all)
+        rows.extend([i] * int(used.size))
+        cols.extend(used.tolist())
         vals.extend(slope.tolist())
         b_out[i] = intercept
         diags[int(i)] = DofDiagnostics(
