@@ -569,7 +569,9 @@ def build_parser() -> argparse.ArgumentParser:
         "explain-mapping",
         help="print the pose mapping of a model as a table: chosen features, their E terms and beta",
         description="For every mapped DOF of a model, print the chosen performer features, the sign of "
-        "their pairing, their QP weight beta and their error terms E, E_MM, E_AO, E_SD, E_ST.",
+        "their pairing, their QP weight beta and their error terms E, E_MM, E_AO, E_SD, E_ST (and the step "
+        "bound's factor where it scales the DOF down); then the mapping's phase-aligned error on the paired "
+        "cycles held out of its design (beside the mean pose's) and its error on each key pose.",
     )
     p.add_argument("model", help="a .puppet model file")
     p.add_argument("--dof", metavar="GLOB", help="only DOFs whose name matches GLOB (e.g. 'b_Head*')")
