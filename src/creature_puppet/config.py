@@ -154,6 +154,8 @@ class KeyPose:
     aim: dict[str, tuple[float, float, float]] = field(default_factory=dict)
     follow: dict[str, tuple[str, str]] = field(default_factory=dict)
     weight: float = 1.0
+    free: tuple[str, ...] = ()
+    """joints (names or globs) whose DOFs the pose leaves to the rest of the design"""
 
 
 @dataclass(frozen=True)
@@ -314,7 +316,7 @@ def _key_poses(value: Any, path: Path) -> tuple[KeyPose, ...]:
         where = f"key_poses[{k}]."
         if not isinstance(kp, dict):
             raise InputError("must be a table", path, field=f"key_poses[{k}]")
-        _check_unknown(kp, {"name", "performer", "character", "aim", "follow", "weight"}, path, where)
+        _check_unknown(kp, {"name", "performer", "character", "aim", "follow", "weight", "free"}, path, where)
         perf = _require(kp, "performer", (str, dict), path, where)
         if isinstance(perf, str):
             file, frames = _frame_ref(perf, path, where + "performer")
@@ -347,7 +349,9 @@ def _key_poses(value: Any, path: Path) -> tuple[KeyPose, ...]:
         name = kp.get("name", f"key_pose_{k}")
         if not isinstance(name, str):
             raise InputError("must be a string", path, field=where + "name")
-        out.append(KeyPose(name=name, performer=clip, character=character, aim=aim, follow=follow, weight=float(weight)))
+        free = _str_list(kp.get("free", []), path, where + "free")
+        out.append(KeyPose(name=name, performer=clip, character=character, aim=aim, follow=follow, weight=float(weight),
+                           free=free))
     names = [kp.name for kp in out]
     if len(set(names)) != len(names):
         raise InputError(f"key pose names must differ, got {names}", path, field="key_poses")

@@ -50,10 +50,11 @@ def _robot_cosines(design, mapping, md, motion):
 
 def test_key_poses_parse_with_frames_and_errors_name_the_key():
     doc = dict(BASE, key_poses=[{"name": "up", "performer": "a.bvh#3-5", "character": "walk#2",
-                                 "aim": {"j": [0, 1, 0]}, "follow": {"k": ["l_elbow", "l_hand"]}, "weight": 2}])
+                                 "aim": {"j": [0, 1, 0]}, "follow": {"k": ["l_elbow", "l_hand"]}, "weight": 2,
+                                 "free": ["Head*"]}])
     kp = parse_spec(doc, "s.toml").key_poses[0]
     assert (kp.performer.file, kp.performer.frames, kp.character, kp.weight) == ("a.bvh", (3, 6), ("walk", 2), 2.0)
-    assert kp.aim == {"j": (0.0, 1.0, 0.0)} and kp.follow == {"k": ("l_elbow", "l_hand")}
+    assert kp.aim == {"j": (0.0, 1.0, 0.0)} and kp.follow == {"k": ("l_elbow", "l_hand")} and kp.free == ("Head*",)
     for bad, field in [({"performer": "a.bvh#x"}, "key_poses[0].performer"),
                        ({"performer": "a.bvh", "follow": {"k": ["nose", "l_hand"]}}, "key_poses[0].follow.k"),
                        ({"performer": "a.bvh", "aim": {"k": [0, 0, 0]}}, "key_poses[0].aim.k"),
@@ -81,8 +82,12 @@ def test_key_poses_are_loaded_with_the_rest_pair_and_widen_the_ranges(robot, fox
     design, _, _ = robot
     names = [kp.name for kp in design.key_poses]
     assert names[0] == "rest" and not design.key_poses[0].implicit and "arms up" in names
-    every = np.concatenate([kp.dofs for kp in design.key_poses])
-    assert np.all(every >= design.table.lower - 1e-9) and np.all(every <= design.table.upper + 1e-9)
+    table = design.table
+    for kp in design.key_poses:
+        sets = kp.sets if kp.sets is not None else np.ones(table.n_dofs, bool)
+        assert np.all(kp.dofs[:, sets] >= table.lower[sets] - 1e-9) and np.all(kp.dofs[:, sets] <= table.upper[sets] + 1e-9)
+    head = design.character.skeleton.index("Head")
+    assert not design.key_poses[1].sets[table.joints == head].any()  # the spec leaves the head free
     fdesign = fox[0]
     assert fdesign.key_poses[0].implicit and np.all(fdesign.key_poses[0].dofs == 0)  # Fox: standing <-> rest pose
 

@@ -33,6 +33,8 @@ class KeyPoseData:
     dofs : ndarray of shape (n, n_dofs) — the character pose paired with each frame.
     weight : float — the pose's weight, shared by its frames.
     implicit : bool — the rest pair the design adds by itself.
+    sets : ndarray of shape (n_dofs,), bool, or None — the DOFs the pose sets (None: every DOF);
+        the others (the spec's ``free`` joints) are left to the rest of the design.
     """
 
     name: str
@@ -41,6 +43,7 @@ class KeyPoseData:
     dofs: np.ndarray
     weight: float = 1.0
     implicit: bool = False
+    sets: np.ndarray | None = None
 
 
 def bone_child(skeleton: Skeleton, joint: int) -> int:

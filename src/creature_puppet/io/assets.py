@@ -200,7 +200,13 @@ def load_key_poses(spec: PuppetSpec, character: Character, table: DofTable, stan
                 d = p[:, PERFORMER_INDEX[m1]] - p[:, PERFORMER_INDEX[m0]]
                 aims_t[j] = np.stack([d[:, 0] * c + d[:, 2] * s_, d[:, 1], -d[:, 0] * s_ + d[:, 2] * c], axis=1)
         rows = aim_track(sk, table, base, aims_t) if aims_t else np.broadcast_to(base, (frames.size, table.n_dofs)).copy()
-        out.append(KeyPoseData(kp.name, motion, frames, np.asarray(rows, dtype=float), weight=kp.weight))
+        sets = None
+        if kp.free:  # the joints the pose leaves free
+            import fnmatch
+
+            free = [j for j, n in enumerate(sk.names) if any(fnmatch.fnmatchcase(n, g) for g in kp.free)]
+            sets = ~np.isin(table.joints, free)
+        out.append(KeyPoseData(kp.name, motion, frames, np.asarray(rows, dtype=float), weight=kp.weight, sets=sets))
     return tuple(out)
 
 
@@ -212,15 +218,17 @@ def _joint(sk, name: str, spec: PuppetSpec, field: str) -> int:
 
 
 def widen_table(table: DofTable, key_poses: tuple[KeyPoseData, ...], margin: float) -> DofTable:
-    """``table`` with each DOF's range grown to hold every key pose (plus ``margin`` of its span
-    where a key pose lies outside it)."""
+    """``table`` with each DOF's range grown to hold every key pose on the DOFs it sets (plus
+    ``margin`` of its span where a key pose lies outside it)."""
     from dataclasses import replace
 
     if not key_poses:
         return table
     Y = np.concatenate([kp.dofs for kp in key_poses])
+    sets = np.concatenate([np.broadcast_to(np.ones(table.n_dofs, bool) if kp.sets is None else kp.sets, kp.dofs.shape)
+                           for kp in key_poses])
     span = table.upper - table.lower
-    lo, hi = Y.min(axis=0), Y.max(axis=0)
+    lo, hi = np.where(sets, Y, np.inf).min(axis=0), np.where(sets, Y, -np.inf).max(axis=0)
     lower = np.where(lo < table.lower, lo - margin * span, table.lower)
     upper = np.where(hi > table.upper, hi + margin * span, table.upper)
     return replace(table, lower=lower, upper=upper)

@@ -123,16 +123,18 @@ def designed_dof_steps(design: DesignData) -> np.ndarray:
 
 def key_pose_rows(design: DesignData, spec: PoseFeatureSpec, fps: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The key poses as data pairs: features (n, n_features) of every paired performer frame
-    (computed over the whole clip), the character pose (n, n_dofs) of each, and row weights (n,)
-    (a pose's weight shared by its frames)."""
+    (computed over the whole clip), the character pose (n, n_dofs) of each, and row weights
+    (n, n_dofs): a pose's weight shared by its frames, on the DOFs the pose sets (0 elsewhere)."""
     xs, ys, ws = [], [], []
+    n_dofs = design.table.n_dofs
     for kp in design.key_poses:
         X = performer_features(kp.performer, spec, fps)
         xs.append(X[kp.frames])
         ys.append(kp.dofs)
-        ws.append(np.full(len(kp.frames), kp.weight / max(len(kp.frames), 1)))
+        mask = np.ones(n_dofs, dtype=bool) if kp.sets is None else np.asarray(kp.sets, dtype=bool)
+        ws.append(np.outer(np.full(len(kp.frames), kp.weight / max(len(kp.frames), 1)), mask))
     if not xs:
-        return np.zeros((0, spec.n_features)), np.zeros((0, design.table.n_dofs)), np.zeros(0)
+        return np.zeros((0, spec.n_features)), np.zeros((0, n_dofs)), np.zeros((0, n_dofs))
     return np.concatenate(xs), np.concatenate(ys), np.concatenate(ws)
 
 
@@ -213,8 +215,9 @@ def build_mapping_inputs(design: DesignData, params: Parameters | None = None,
     X_step = np.concatenate([np.diff(x, axis=0) for x in X_clips if x.shape[0] > 1] or [np.zeros((0, fspec.n_features))])
     Y_range = design.range_dofs
     key_X, key_Y, key_w = key_pose_rows(design, fspec, fps)
-    y_min = np.minimum(Y_range.min(0), key_Y.min(0)) if len(key_Y) else Y_range.min(0)
-    y_max = np.maximum(Y_range.max(0), key_Y.max(0)) if len(key_Y) else Y_range.max(0)
+    set_Y = key_w > 0  # the key poses' DOFs that they set
+    y_min = np.minimum(Y_range.min(0), np.where(set_Y, key_Y, np.inf).min(0)) if len(key_Y) else Y_range.min(0)
+    y_max = np.maximum(Y_range.max(0), np.where(set_Y, key_Y, -np.inf).max(0)) if len(key_Y) else Y_range.max(0)
 
     markers = joint_markers(design)
     mappable = fspec.mappable

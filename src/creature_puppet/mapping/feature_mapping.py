@@ -69,7 +69,8 @@ class MappingInputs:
     feature_names, dof_names : tuple of str
     key_X : ndarray of shape (n_key, n_features) — performer features of the key-pose frames.
     key_Y : ndarray of shape (n_key, n_dofs) — the character pose paired with each.
-    key_w : ndarray of shape (n_key,) — weight of each row (a pose's weight shared by its frames).
+    key_w : ndarray of shape (n_key,) or (n_key, n_dofs) — weight of each row (a pose's weight
+        shared by its frames), per DOF when a key pose sets only some DOFs (0 elsewhere).
     X_accel : ndarray of shape (n_accel, n_features) — second differences of the features within
         each performer clip (frame to frame), for the smoothness terms; empty: none.
     X_step : ndarray of shape (n_step, n_features) — first differences of the features within
@@ -496,7 +497,8 @@ def design_feature_mapping(inputs: MappingInputs, params: Parameters | None = No
                        "w_fit": np.full(sum(c.X.shape[0] for c in inputs.cycles), params.alpha_cyclic)}
         else:
             mm_w = (1.0, 1.0, 1.0)
-        kw = key_w * (params.alpha_key if params.line_fit == "pairs" else 1.0)
+        kw_i = key_w[:, i] if key_w.ndim == 2 else key_w
+        kw = kw_i * (params.alpha_key if params.line_fit == "pairs" else 1.0)
         best = None
         for sign in (1, -1):
             e_mm, e_kp, a, b = error_mm_kp(x_lo, x_hi, x_mean, y_lo, y_hi, y_mean, xk, yk, kw, sign, mm_w, **fit)
@@ -532,7 +534,7 @@ def design_feature_mapping(inputs: MappingInputs, params: Parameters | None = No
         if has_key:
             F_rows.extend(list(ka * key_X[:, kc] + kb))
             targets.extend(list(key_Y[:, i]))
-            weights.extend(list(params.alpha_key * key_w))
+            weights.extend(list(params.alpha_key * kw_i))
         weights_arr = np.asarray(weights)
         S = None
         if acc is not None and params.alpha_smooth > 0 and kc.size > 1:
