@@ -63,14 +63,15 @@ def held_out_cycle_errors(design: DesignData, params: Parameters | None = None, 
 
 
 def key_pose_errors(design: DesignData, mapping, md) -> dict[str, dict]:
-    """Per key pose: the mapping's RMS error (range units, active DOFs) over its frames, and
-    the number of frames (the key poses are in the fit: an in-sample figure)."""
+    """Per key pose: the mapping's RMS error (range units, over the active DOFs the pose sets)
+    over its frames, and the number of frames (the key poses are in the fit: an in-sample figure)."""
     table = design.table
     span = np.maximum(table.upper - table.lower, 1e-12)
     out = {}
     for kp in design.key_poses:
         X = performer_features(kp.performer, md.feature_spec, design.spec.parameters.fps)[kp.frames]
-        out[kp.name] = {"error": range_rms(mapping.predict(X), kp.dofs, span, table.active),
+        sets = table.active if kp.sets is None else table.active & kp.sets
+        out[kp.name] = {"error": range_rms(mapping.predict(X), kp.dofs, span, sets),
                         "frames": int(len(kp.frames)), "implicit": bool(kp.implicit)}
     return out
 
