@@ -15,7 +15,12 @@ from creature_puppet.core.motion import heading_from_positions, local_from_dofs
 from creature_puppet.evaluation.metrics import limb_cosines
 from creature_puppet.evaluation.run import HUMANOID_JOINT_MAPS
 from creature_puppet.io.performer import read_performer
-from creature_puppet.mapping.design import build_mapping_inputs, design_pose_mapping, designed_dof_steps, performer_features
+from creature_puppet.mapping.design import (
+    build_mapping_inputs,
+    design_pose_mapping,
+    designed_dof_steps,
+    performer_features,
+)
 from creature_puppet.mapping.quality import format_quality, held_out_cycle_errors, key_pose_errors
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"

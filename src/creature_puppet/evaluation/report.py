@@ -9,8 +9,8 @@ from pathlib import Path
 from typing import Any
 
 from ..io.files import plain_json, write_text_atomic
-from .table import format_table71
 from .mapping_report import mapping_lines
+from .table import format_table71
 
 __all__ = ["format_report", "write_report"]
 
