@@ -38,8 +38,6 @@ __all__ = [
 
 #: Performer joint -> joint of a humanoid character, for the human -> human measures. A character
 #: is humanoid when its skeleton has every joint of one of these maps.
-#: Performer joint -> joint of a humanoid character, for the human -> human measures. A character
-#: is humanoid when its skeleton has every joint of one of these maps.
 HUMANOID_JOINT_MAPS: dict[str, dict[str, str]] = {
     "RobotExpressive": {
         "l_shoulder": "UpperArmL", "l_elbow": "LowerArmL", "l_hand": "Palm2L",

@@ -48,6 +48,7 @@ from typing import Any
 from ._numbers import rounded
 from .context import model_and_spec, spec_context
 from .data import load_manifest
+from .mapping_report import gesture_peaks, peak_summary
 from .measures import Measured, Thresholds, measure
 from .methods import METHODS, run_method
 from .performances import DEFAULT_CLIPS, LoadedClip, load_clip, parse_clip
@@ -148,6 +149,8 @@ def run_evaluation(
                 "segments": [{"name": s, "start": a, "stop": b,
                               "methods": {m: range_summary(ctx, ms, a, b, thr) for m, ms in measured.items()}}
                              for a, b, s in clip.segments] if len(clip.segments) > 1 else [],
+                "gesture_peaks": gesture_peaks(c.name, clip.segments, measured["hybrid"].perf.performer,
+                                               {m: ms.cosines for m, ms in measured.items()}) if ctx.humanoid else {},
             }
             if timeline is None or (len(clip.segments) > 1 and timeline_single):
                 timeline, timeline_single = timeline_series(ctx, clip, measured), len(clip.segments) == 1
@@ -171,6 +174,8 @@ def run_evaluation(
                 "graph_vertices": int(g.n_vertices),
             },
             "methods": {m: aggregate(ctx, m, runs, thr) for m, runs in per_method.items()},
+            "mapping_quality": model.design.get("mapping_quality"),
+            "gesture_peaks": peak_summary(clip_out),
             "clips": clip_out,
             "series": {"timeline": timeline, "footfall": footfall},
         }

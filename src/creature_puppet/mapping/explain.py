@@ -43,5 +43,5 @@ def format_mapping_diagnostics(mapping, table: DofTable, feature_names: Sequence
                          f"{d.beta[k]:6.3f} {d.e_total[k]:7.3f} {d.e_mm[k]:7.4f} {d.e_ao[k]:6.3f} {d.e_sd[k]:6.3f} "
                          f"{d.e_st[k]:7.4f}")
         lines.append(f"{'':<28} ({d.n_candidates} candidates scored, {len(d.features)} kept"
-                     f"{', cyclic DOF' if d.cyclic else ''})")
+                     f"{', cyclic DOF' if d.cyclic else ''}{f', step bound x{d.gain:.2f}' if d.gain < 1 else ''})")
     return "\n".join(lines)
