@@ -13,6 +13,7 @@ from pathlib import Path
 
 from . import __version__
 from .core.errors import InputError
+from .core.validate import fps_flag, height_flag, int_flag, output_flag, scale_flag, up_flag
 
 EXIT_BAD_INPUT = 2
 
@@ -25,8 +26,8 @@ def _add_performer_options(p: argparse.ArgumentParser) -> None:
         help="joint map to the 15 performer joints: a built-in name (cmu_ccbase, bandai, cgspeed, mixamo) "
         "or a TOML/JSON file {openni_joint = 'BvhJoint'}; default: detect",
     )
-    g.add_argument("--scale", type=float, metavar="M_PER_UNIT", help="metres per file unit (default: detect)")
-    g.add_argument("--up", metavar="AXIS", help="the file's up axis: y, z, -y, ... (default: detect)")
+    g.add_argument("--scale", type=scale_flag, metavar="M_PER_UNIT", help="metres per file unit (default: detect)")
+    g.add_argument("--up", type=up_flag, metavar="AXIS", help="the file's up axis: y, z, -y, ... (default: detect)")
 
 
 # ---------------------------------------------------------------- info
@@ -515,7 +516,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("input", metavar="IN")
     p.add_argument("output", metavar="OUT")
-    p.add_argument("--fps", type=float, help="resample to this rate (glTF: sampling rate, default 30)")
+    p.add_argument("--fps", type=fps_flag, help="resample to this rate (glTF: sampling rate, default 30)")
     p.add_argument("--animation", metavar="NAME", help="glTF input: the animation to convert (default: the first)")
     _add_performer_options(p)
     p.set_defaults(func=cmd_convert)
@@ -528,7 +529,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("file", help="a performer clip: .bvh, .json or .csv")
     p.add_argument("-o", "--output", metavar="OUT.npz", help="output file (default: FILE.features.npz)")
-    p.add_argument("--fps", type=float, default=30.0, help="internal rate to resample to (default 30)")
+    p.add_argument("--fps", type=fps_flag, default=30.0, help="internal rate to resample to (default 30)")
     _add_performer_options(p)
     p.set_defaults(func=cmd_features)
 
@@ -546,7 +547,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("spec", help="puppet spec (TOML)")
     p.add_argument("-o", "--output", metavar="FILE", help="write the table to FILE instead of printing it")
-    p.add_argument("--markers", type=int, default=2, help="markers per group (default 2)")
+    p.add_argument("--markers", type=int_flag(1, 15), default=2, help="markers per group (default 2)")
     add_data_root(p)
     p.set_defaults(func=cmd_suggest_tags)
 
@@ -569,7 +570,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("model", help="a .puppet model file")
     p.add_argument("--dof", metavar="GLOB", help="only DOFs whose name matches GLOB (e.g. 'b_Head*')")
-    p.add_argument("--top", type=int, default=3, help="features shown per DOF (default 3)")
+    p.add_argument("--top", type=int_flag(1, 1000), default=3, help="features shown per DOF (default 3)")
     p.set_defaults(func=cmd_explain_mapping)
 
     p = sub.add_parser(
@@ -581,11 +582,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("model", help="a .puppet model file (creature-puppet train)")
     p.add_argument("input", help="the performance: .bvh, .json or .csv")
-    p.add_argument("-o", "--output", required=True, metavar="OUT.glb", help="the creature with the puppeted animation")
-    p.add_argument("--bvh", metavar="OUT.bvh", help="also write the animation as BVH")
-    p.add_argument("--report", metavar="OUT.json", help="per frame: class, graph vertex, DOF sources, step time")
-    p.add_argument("--preview", metavar="OUT.gif|OUT.png", help="side-by-side preview of performer and creature")
-    p.add_argument("--height", type=float, metavar="M", help="the performer's upright head height over the feet "
+    p.add_argument("-o", "--output", required=True, type=output_flag(".glb"), metavar="OUT.glb", help="the creature with the puppeted animation")
+    p.add_argument("--bvh", type=output_flag(".bvh"), metavar="OUT.bvh", help="also write the animation as BVH")
+    p.add_argument("--report", type=output_flag(".json"), metavar="OUT.json", help="per frame: class, graph vertex, DOF sources, step time")
+    p.add_argument("--preview", type=output_flag(".gif", ".png"), metavar="OUT.gif|OUT.png", help="side-by-side preview of performer and creature")
+    p.add_argument("--height", type=height_flag, metavar="M", help="the performer's upright head height over the feet "
                    "(default: from the clip's leg length)")
     _add_performer_options(p)
     p.set_defaults(func=cmd_run)
@@ -628,12 +629,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("spec", help="puppet spec (TOML)")
     p.add_argument("--protocol", choices=("spec", "clips", "loso", "all"), default="all",
                    help="evaluation protocol (default all)")
-    p.add_argument("--folds", type=int, metavar="K",
+    p.add_argument("--folds", type=int_flag(0, 10_000), metavar="K",
                    help="clips: number of folds (default 10, creature_puppet.classify.evaluation.CLIP_FOLDS); "
                    "0: one fold per clip (leave one clip out, one fit per clip)")
     p.add_argument("--groups", metavar="G1,G2", help="clips or loso: test only these folds (e.g. clips-1,clips-2 "
                    "or cmu-subject-5,cmu-subject-7; default every fold)")
-    p.add_argument("--window-stride", type=int, metavar="N",
+    p.add_argument("--window-stride", type=int_flag(1, 1_000_000), metavar="N",
                    help="clips and loso: training windows of the clips other than the spec's, one every N frames "
                    "(default 10, creature_puppet.classify.evaluation.LOSO_WINDOW_STRIDE); larger is faster")
     p.add_argument("--json", action="store_true", help="print JSON (with every clip's unit labels)")
@@ -668,7 +669,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--spec", default=str(DEFAULT_SPEC), help=f"puppet spec (default {DEFAULT_SPEC})")
     p.add_argument("--input", default=DEFAULT_INPUT, help=f"performance, relative to the data root (default {DEFAULT_INPUT})")
-    p.add_argument("--repeat", type=int, default=5, help="runs of the performance (default 5)")
+    p.add_argument("--repeat", type=int_flag(1, 1000), default=5, help="runs of the performance (default 5)")
     p.add_argument("--json", action="store_true", help="print JSON")
     add_data_root(p)
     p.set_defaults(func=cmd_bench)

@@ -10,6 +10,8 @@ from pathlib import Path
 import numpy as np
 
 from ...core.errors import InputError
+from ...core.validate import MAX_BVH_VALUE, MAX_FPS, MAX_JOINTS, MAX_TEXT_BYTES, MIN_FPS, check_frames
+from ..boundary import read_bytes, reader_boundary
 from ._file import _CHANNEL_BY_LOWER, CHANNEL_NAMES, BvhFile
 
 
@@ -31,11 +33,14 @@ def read_bvh(path: str | os.PathLike) -> BvhFile:
         When the file cannot be read or is malformed (names the file and line).
     """
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8-sig", errors="replace")
-    except OSError as err:
-        raise InputError(f"cannot read the file: {err.strerror or err}", path) from None
+    data = read_bytes(path, MAX_TEXT_BYTES)
+    # not UTF-8 (old tools write Latin-1 joint names): undecodable bytes become U+FFFD
+    text = data.decode("utf-8-sig", errors="replace")
     return parse_bvh(text, path=path)
+
+
+def _got_offset(vals: list[tuple[str, int]]) -> str:
+    return " ".join(v for v, _ in vals)
 
 
 def _is_number(tok: str) -> bool:
@@ -48,7 +53,11 @@ def _is_number(tok: str) -> bool:
 
 def parse_bvh(text: str, *, path: str | os.PathLike = "<string>") -> BvhFile:
     """Parse the text of a BVH file (see :func:`read_bvh`); ``path`` only names it in errors."""
-    where = str(path)
+    with reader_boundary(path, "BVH file"):
+        return _parse_bvh(text, str(path))
+
+
+def _parse_bvh(text: str, where: str) -> BvhFile:
     lines = text.splitlines()
     motion = next((k for k, line in enumerate(lines) if line.strip().upper() == "MOTION"), None)
     header_end = len(lines) if motion is None else motion
@@ -105,6 +114,8 @@ def parse_bvh(text: str, *, path: str | os.PathLike = "<string>") -> BvhFile:
                     f"joint name {name!r} repeated (first at line {seen_names[name]})", where, ln
                 )
             seen_names[name] = ln
+            if len(names) >= MAX_JOINTS:
+                raise InputError(f"more than {MAX_JOINTS} joints", where, ln)
             parents.append(stack[-1][1] if stack else -1)
             names.append(name)
             offsets.append(None)
@@ -135,6 +146,9 @@ def parse_bvh(text: str, *, path: str | os.PathLike = "<string>") -> BvhFile:
             if target[k] is not None:
                 raise InputError("second OFFSET in the same block", where, ln)
             target[k] = [float(v) for v, _ in vals]
+            if not all(math.isfinite(v) and abs(v) <= MAX_BVH_VALUE for v in target[k]):
+                raise InputError(f"OFFSET needs 3 finite numbers of at most {MAX_BVH_VALUE:g}, got {_got_offset(vals)!r}",
+                                 where, ln)
             i += 4
         elif key == "CHANNELS":
             if not stack or stack[-1][0] != "joint":
@@ -145,6 +159,8 @@ def parse_bvh(text: str, *, path: str | os.PathLike = "<string>") -> BvhFile:
             if i + 1 >= n_tok or not tokens[i + 1][0].isdigit():
                 raise InputError("CHANNELS needs a count", where, ln)
             count = int(tokens[i + 1][0])
+            if count > len(CHANNEL_NAMES):
+                raise InputError(f"CHANNELS {count}: a joint has at most {len(CHANNEL_NAMES)} channels", where, ln)
             chans = []
             for c, cln in tokens[i + 2 : i + 2 + count]:
                 canon = _CHANNEL_BY_LOWER.get(c.lower())
@@ -235,6 +251,10 @@ def _parse_motion_header(lines: list[str], motion: int, where: str) -> tuple[int
         raise InputError(f"Frame Time: needs a number, got {time_txt!r}", where, time_line) from None
     if not (frame_time > 0 and math.isfinite(frame_time)):
         raise InputError(f"Frame Time: must be positive, got {time_txt}", where, time_line)
+    if not (1.0 / MAX_FPS <= frame_time <= 1.0 / MIN_FPS):
+        raise InputError(f"Frame Time: expected seconds per frame in [{1.0 / MAX_FPS:g}, {1.0 / MIN_FPS:g}] "
+                         f"({MIN_FPS:g} to {MAX_FPS:g} fps), got {time_txt}", where, time_line)
+    check_frames(n_frames, 1.0 / frame_time, where, "Frames", line=frames_line)
     return frames_line, n_frames, frame_time, k
 
 
@@ -254,6 +274,7 @@ def _parse_rows(
             (values.size and values.shape[1] != n_channels)
             or values.shape[0] != n_frames
             or not np.all(np.isfinite(values))
+            or (values.size and np.abs(values).max() > MAX_BVH_VALUE)
         ):
             values = None
     if values is not None:
@@ -280,6 +301,9 @@ def _parse_rows(
             raise InputError(f"motion row {len(rows) + 1}: not a number: {bad!r}", where, ln) from None
         if not all(math.isfinite(v) for v in row):
             raise InputError(f"motion row {len(rows) + 1}: contains NaN or infinity", where, ln)
+        if any(abs(v) > MAX_BVH_VALUE for v in row):
+            raise InputError(f"motion row {len(rows) + 1}: a value beyond {MAX_BVH_VALUE:g} (file units or degrees)",
+                             where, ln)
         rows.append(row)
     if len(rows) < n_frames:
         raise InputError(

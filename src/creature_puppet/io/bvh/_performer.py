@@ -14,6 +14,8 @@ from ...core.conventions import PERFORMER_JOINTS
 from ...core.errors import InputError
 from ...core.motion import PerformerMotion
 from ...core.skeleton import forward_kinematics
+from ...core.validate import check_body
+from ..boundary import reader_boundary
 from ..jointmap import JointMap, detect_joint_map, get_joint_map
 from ._file import BvhFile
 from ._parse import read_bvh
@@ -59,7 +61,9 @@ class PerformerPlan:
         pos = self.conversion.apply_to_points(pos)
         if pos.shape[0] == 0:
             raise InputError("the file has no motion rows", bvh.path)
-        return PerformerMotion(positions=pos, fps=bvh.fps, name=bvh.name).grounded()
+        with reader_boundary(bvh.path, "BVH file"):
+            check_body(pos, bvh.path)
+            return PerformerMotion(positions=pos, fps=bvh.fps, name=bvh.name).grounded()
 
 
 def _as_bvh(source: BvhFile | str | os.PathLike) -> BvhFile:
@@ -83,6 +87,11 @@ def plan_performer(
     scale, up : see :meth:`BvhFile.conversion`.
     """
     bvh = _as_bvh(source)
+    with reader_boundary(bvh.path, "BVH file"):
+        return _plan_performer(bvh, joint_map, scale, up)
+
+
+def _plan_performer(bvh: BvhFile, joint_map, scale: float | None, up: str | None) -> PerformerPlan:
     try:
         if joint_map is None:
             ref = bvh.global_positions(slice(0, 1))[0] if bvh.n_frames else bvh.rest_positions()
