@@ -29,8 +29,8 @@ parameters of the design phase. Example (``examples/fox.toml``)::
     [parameters]
     fps = 30.0
 
-File paths are relative to the data root (``--data-root``, default ``../shared/data``) unless
-absolute; ``demo:NAME`` names the embedded procedural assets (``demo:creature``,
+File paths are relative to the data root (``--data-root``, default ``../shared/data``) and
+stay inside it (absolute paths and ``..`` escapes are refused); ``demo:NAME`` names the embedded procedural assets (``demo:creature``,
 ``demo:walk``, ``demo:run``, ...).
 """
 
@@ -44,6 +44,7 @@ from typing import Any
 
 from .core.conventions import DEFAULT_FPS, PERFORMER_JOINTS
 from .core.errors import InputError
+from .core.validate import MAX_FRAMES, MAX_INTERNAL_FPS, MAX_TEXT_BYTES, MIN_FPS, finite_number, whole_number
 
 
 @dataclass(frozen=True)
@@ -163,8 +164,9 @@ def _clip(value: Any, path: Path, key: str) -> ClipRef:
     frames = None
     if "frames" in value:
         fr = value["frames"]
-        if not (isinstance(fr, list) and len(fr) == 2 and all(isinstance(x, int) for x in fr) and 0 <= fr[0] < fr[1]):
-            raise InputError("must be [start, stop] with 0 <= start < stop", path, field=key + ".frames")
+        if not (isinstance(fr, list) and len(fr) == 2 and all(isinstance(x, int) and not isinstance(x, bool) for x in fr)
+                and 0 <= fr[0] < fr[1] <= MAX_FRAMES):
+            raise InputError(f"must be [start, stop] with 0 <= start < stop <= {MAX_FRAMES}", path, field=key + ".frames")
         frames = (fr[0], fr[1])
     return ClipRef(file, frames)
 
@@ -188,22 +190,44 @@ def _check_unknown(table: dict, allowed: set[str], path: Path, where: str) -> No
         raise InputError(f"unknown key (known: {', '.join(sorted(allowed))})", path, field=f"{where}{unknown[0]}")
 
 
-def _parameters(table: dict, path: Path) -> Parameters:
+#: Accepted ranges of the numeric parameters (docs/limits.md): ``(low, high)``, both included.
+_PARAMETER_RANGES: dict[str, tuple[float, float]] = {
+    "fps": (MIN_FPS, MAX_INTERNAL_FPS),
+    "unit_frames": (2, 1000),
+    "phase_samples": (2, 4096),
+    "max_candidates": (2, 1000),
+    "epsilon": (0.0, 100.0),
+    "alpha_mean": (0.0, 1e6),
+    "alpha_minmax": (0.0, 1e6),
+    "alpha_cyclic": (0.0, 1e6),
+    "performer_range_percentile": (0.0, 49.0),
+}
+
+
+def parse_parameters(table: dict, path: str | Path, where: str = "parameters.") -> Parameters:
+    """A ``[parameters]`` table (or the parameters stored in a model) checked into
+    :class:`Parameters`: known keys, types and the ranges of ``_PARAMETER_RANGES``."""
+    return _parameters(table, Path(path), where)
+
+
+def _parameters(table: dict, path: Path, where: str = "parameters.") -> Parameters:
+    if not isinstance(table, dict):
+        raise InputError("must be a table", path, field=where.rstrip("."))
     allowed = {f.name for f in fields(Parameters)}
-    _check_unknown(table, allowed, path, "parameters.")
+    _check_unknown(table, allowed, path, where)
     kwargs: dict[str, Any] = {}
     for f in fields(Parameters):
         if f.name not in table:
             continue
         v = table[f.name]
-        key = f"parameters.{f.name}"
+        key = f"{where}{f.name}"
         if f.name == "weights":
             if not isinstance(v, dict):
                 raise InputError("must be a table {mm, ao, sd, st}", path, field=key)
             _check_unknown(v, {"mm", "ao", "sd", "st"}, path, key + ".")
             for k, w in v.items():
-                if not isinstance(w, (int, float)) or w < 0:
-                    raise InputError("must be a non-negative number", path, field=f"{key}.{k}")
+                if not isinstance(w, (int, float)) or isinstance(w, bool) or not 0 <= w <= 1e6:
+                    raise InputError("must be a non-negative number (at most 1e6)", path, field=f"{key}.{k}")
             kwargs["weights"] = MappingWeights(**{k: float(w) for k, w in v.items()})
         elif f.name == "mapper":
             if v not in ("feature", "svr"):
@@ -212,13 +236,15 @@ def _parameters(table: dict, path: Path) -> Parameters:
         elif f.name in ("unit_frames", "phase_samples", "max_candidates"):
             if not isinstance(v, int) or isinstance(v, bool) or v < 2:
                 raise InputError("must be an integer >= 2", path, field=key)
-            kwargs[f.name] = v
+            lo, hi = _PARAMETER_RANGES[f.name]
+            kwargs[f.name] = whole_number(v, path, key, lo=int(lo), hi=int(hi))
         else:
             if not isinstance(v, (int, float)) or isinstance(v, bool) or v < 0:
                 raise InputError("must be a non-negative number", path, field=key)
-            kwargs[f.name] = float(v)
-    if kwargs.get("fps", 1.0) <= 0:
-        raise InputError("must be positive", path, field="parameters.fps")
+            if f.name == "fps" and v <= 0:
+                raise InputError("must be positive", path, field=key)
+            lo, hi = _PARAMETER_RANGES.get(f.name, (0.0, 1e6))
+            kwargs[f.name] = finite_number(v, path, key, lo=lo, hi=hi)
     return Parameters(**kwargs)
 
 
@@ -275,6 +301,7 @@ def parse_spec(doc: dict, path: str | Path = "<spec>") -> PuppetSpec:
     margin = rom.get("margin", 0.1)
     if not isinstance(margin, (int, float)) or margin < 0:
         raise InputError("must be a non-negative number", path, field="range_of_motion.margin")
+    margin = finite_number(margin, path, "range_of_motion.margin", lo=0.0, hi=10.0)
     non_cyclic_doc = doc.get("non_cyclic", {})
     if not isinstance(non_cyclic_doc, dict):
         raise InputError("must be a table", path, field="non_cyclic")
@@ -301,8 +328,13 @@ def load_spec(path: str | Path) -> PuppetSpec:
     path = Path(path)
     if not path.is_file():
         raise InputError("no such file", path)
+    from .io.boundary import read_text
+
+    text = read_text(path, cap=min(MAX_TEXT_BYTES, 16 * 2**20), what="spec")
     try:
-        doc = tomllib.loads(path.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as e:
+        doc = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:  # the message says the line and column
         raise InputError(f"not valid TOML: {e}", path) from None
+    except RecursionError:
+        raise InputError("not valid TOML: nested too deeply", path) from None
     return parse_spec(doc, path)

@@ -14,11 +14,12 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from . import __version__
-from .config import MappingWeights, Parameters
+from .config import Parameters, parse_parameters
 from .core.character import Character
 from .core.errors import InputError
 from .core.motion import DofTable
 from .io import archive
+from .io.boundary import reader_boundary
 from .mapping.feature_mapping import PoseMapping
 from .mapping.svr import SvrPoseMapping
 
@@ -61,10 +62,9 @@ def _parameters_to_dict(p: Parameters) -> dict:
     return dataclasses.asdict(p)
 
 
-def _parameters_from_dict(d: dict) -> Parameters:
-    d = dict(d)
-    d["weights"] = MappingWeights(**d.get("weights", {}))
-    return Parameters(**d)
+def _parameters_from_dict(d: dict, source: str = "model") -> Parameters:
+    # checked as a spec's [parameters] table is (types and ranges)
+    return parse_parameters(d, source, "parameters.")
 
 
 def save_model(path: str | Path, model: PuppetModel) -> None:
@@ -96,9 +96,15 @@ def save_model(path: str | Path, model: PuppetModel) -> None:
 
 
 def load_model(path: str | Path) -> PuppetModel:
-    """Read a ``.puppet`` file; InputError naming the file and what is wrong."""
+    """Read a ``.puppet`` file; InputError naming the file and what is wrong (a damaged or
+    tampered part of the file too: the reader boundary names the file)."""
     meta, arrays = archive.read_archive(path)
     src = str(path)
+    with reader_boundary(src, "model"):
+        return _load_model(meta, arrays, src)
+
+
+def _load_model(meta: dict, arrays: dict, src: str) -> PuppetModel:
     try:
         character = archive.character_from_arrays(meta["character"], arrays, src)
         table = archive.dof_table_from_arrays(meta["dofs"], arrays, src)
@@ -123,7 +129,7 @@ def load_model(path: str | Path) -> PuppetModel:
             character=character,
             table=table,
             mapping=mapping,
-            parameters=_parameters_from_dict(meta["parameters"]),
+            parameters=_parameters_from_dict(meta["parameters"], src),
             cyclic=dict(meta["cyclic"]),
             spec_text=meta.get("spec_text", ""),
             design=meta.get("design", {}),

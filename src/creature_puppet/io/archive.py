@@ -21,6 +21,15 @@ from ..core.character import Character, SkinnedMesh
 from ..core.errors import InputError
 from ..core.motion import SkeletalAnimation
 from ..core.skeleton import Skeleton
+from ..core.validate import (
+    MAX_MODEL_ARRAY_BYTES,
+    MAX_MODEL_ARRAYS,
+    MAX_MODEL_JSON_BYTES,
+    MAX_MODEL_MEMBERS,
+    MAX_MODEL_NPZ_BYTES,
+    check_output_finite,
+)
+from .boundary import decode_utf8, load_json, reader_boundary, regular_file_size
 from .files import atomic_write
 
 MODEL_FORMAT = "creature-puppet/model"
@@ -28,42 +37,115 @@ MODEL_VERSION = 1
 
 
 def write_archive(path: str | Path, meta: dict[str, Any], arrays: dict[str, np.ndarray]) -> None:
-    """Write a model container atomically (a failed write leaves no file)."""
+    """Write a model container atomically (a failed write leaves no file); refused, before
+    anything is written, when an array or the metadata holds NaN or infinity."""
     meta = {"format": MODEL_FORMAT, "version": MODEL_VERSION, **meta}
+    arrays = {k: np.asarray(v) for k, v in arrays.items()}
+    check_output_finite(arrays, path)
+    try:
+        text = json.dumps(meta, indent=1, sort_keys=False, allow_nan=False)
+    except ValueError:
+        raise InputError("not written: the model metadata holds NaN or infinity", path) from None
     buf = io.BytesIO()
-    np.savez_compressed(buf, **{k: np.asarray(v) for k, v in arrays.items()})
+    np.savez_compressed(buf, **arrays)
     with atomic_write(path, "wb") as f, zipfile.ZipFile(f, "w", compression=zipfile.ZIP_DEFLATED) as z:
-        z.writestr("model.json", json.dumps(meta, indent=1, sort_keys=False))
+        z.writestr("model.json", text)
         z.writestr("arrays.npz", buf.getvalue())
 
 
+def _read_member(z: zipfile.ZipFile, name: str, cap: int, path: Path, where: str) -> bytearray:
+    """The uncompressed bytes of member ``name``, at most ``cap`` (the size in the zip's
+    directory is not trusted: reading stops at ``cap + 1`` bytes)."""
+    info = z.getinfo(name)
+    if info.file_size > cap:
+        raise InputError(f"{info.file_size} bytes uncompressed; at most {cap} are read", path, field=where)
+    out = bytearray()
+    with z.open(info) as f:
+        while chunk := f.read(min(2**20, cap + 1 - len(out))):
+            out += chunk
+            if len(out) > cap:
+                raise InputError(f"more than {cap} bytes uncompressed", path, field=where)
+    return out
+
+
+def _read_npz(data: bytearray, path: Path) -> dict[str, np.ndarray]:
+    """The arrays of an npz held in ``data``, member by member: each member's npy header is
+    checked (no object dtype, so no pickle; the shape must match the bytes there) before its
+    data is used, and the total is capped."""
+    arrays: dict[str, np.ndarray] = {}
+    budget = MAX_MODEL_ARRAY_BYTES
+    with zipfile.ZipFile(io.BytesIO(data)) as z:
+        infos = z.infolist()
+        if len(infos) > MAX_MODEL_ARRAYS:
+            raise InputError(f"{len(infos)} arrays; at most {MAX_MODEL_ARRAYS}", path, field="arrays.npz")
+        for info in infos:
+            where = f"arrays.npz/{info.filename}"
+            if not info.filename.endswith(".npy"):
+                raise InputError("not an .npy member", path, field=where)
+            raw = _read_member(z, info.filename, budget, path, where)
+            budget -= len(raw)
+            f = io.BytesIO(raw)
+            try:
+                version = np.lib.format.read_magic(f)
+                if version == (1, 0):
+                    shape, fortran, dtype = np.lib.format.read_array_header_1_0(f)
+                elif version in ((2, 0), (3, 0)):
+                    shape, fortran, dtype = np.lib.format.read_array_header_2_0(f)
+                else:
+                    raise ValueError(f"npy version {version}")
+            except ValueError as err:
+                raise InputError(f"bad npy header: {str(err)[:120]}", path, field=where) from None
+            if dtype.hasobject:
+                raise InputError("holds Python objects (would need a pickle): refused", path, field=where)
+            count = int(np.prod(shape, dtype=np.int64)) if shape else 1
+            offset = f.tell()
+            if count < 0 or count * dtype.itemsize != len(raw) - offset:
+                raise InputError(f"shape {shape} of {dtype} needs {count * dtype.itemsize} bytes, the member has "
+                                 f"{len(raw) - offset}", path, field=where)
+            arr = np.frombuffer(raw, dtype=dtype, count=count, offset=offset)
+            arrays[info.filename[:-4]] = arr.reshape(shape, order="F" if fortran else "C")
+    return arrays
+
+
 def read_archive(path: str | Path) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
-    """Read a model container; InputError naming the file and what is wrong."""
+    """Read a model container; InputError naming the file, the member and what is wrong.
+
+    Read member by member with caps (docs/limits.md): at most MAX_MODEL_MEMBERS members,
+    model.json and arrays.npz each capped uncompressed, every array's npy header checked
+    against its bytes before use; nothing is unpickled or extracted to disk."""
     path = Path(path)
     if not path.is_file():
         raise InputError("no such file", path)
-    try:
-        with zipfile.ZipFile(path) as z:
-            names = set(z.namelist())
-            for need in ("model.json", "arrays.npz"):
-                if need not in names:
-                    raise InputError(f"not a creature-puppet model: {need} missing", path)
-            meta = json.loads(z.read("model.json"))
-            data = z.read("arrays.npz")
-    except zipfile.BadZipFile:
-        raise InputError("not a creature-puppet model (not a zip container)", path) from None
-    except json.JSONDecodeError as e:
-        raise InputError(f"model.json is not valid JSON: {e.msg}", path, line=e.lineno) from None
-    if meta.get("format") != MODEL_FORMAT:
-        raise InputError(f"not a creature-puppet model (format {meta.get('format')!r})", path, field="format")
-    if meta.get("version") != MODEL_VERSION:
-        raise InputError(f"model version {meta.get('version')!r}; this creature-puppet reads version {MODEL_VERSION}",
-                         path, field="version")
-    try:
-        with np.load(io.BytesIO(data), allow_pickle=False) as npz:
-            arrays = {k: npz[k] for k in npz.files}
-    except ValueError as e:
-        raise InputError(f"arrays.npz: {e}", path) from None
+    regular_file_size(path, MAX_MODEL_NPZ_BYTES + MAX_MODEL_JSON_BYTES, what="model file")
+    with reader_boundary(path, "model"):
+        try:
+            with zipfile.ZipFile(path) as z:
+                names = z.namelist()
+                if len(names) > MAX_MODEL_MEMBERS:
+                    raise InputError(f"{len(names)} zip members; a model has at most {MAX_MODEL_MEMBERS}", path)
+                for need in ("model.json", "arrays.npz"):
+                    if need not in names:
+                        raise InputError(f"not a creature-puppet model: {need} missing", path)
+                text = _read_member(z, "model.json", MAX_MODEL_JSON_BYTES, path, "model.json")
+                meta = load_json(decode_utf8(bytes(text), path, field="model.json"), path, field="model.json")
+                data = _read_member(z, "arrays.npz", MAX_MODEL_NPZ_BYTES, path, "arrays.npz")
+        except zipfile.BadZipFile as err:
+            raise InputError(f"not a creature-puppet model (not a zip container: {err})", path) from None
+        except (NotImplementedError, zipfile.LargeZipFile) as err:
+            raise InputError(f"unsupported zip container: {err}", path) from None
+        if not isinstance(meta, dict):
+            raise InputError("model.json must be a JSON object", path, field="model.json")
+        if meta.get("format") != MODEL_FORMAT:
+            raise InputError(f"not a creature-puppet model (format {meta.get('format')!r})", path, field="format")
+        if meta.get("version") != MODEL_VERSION:
+            raise InputError(f"model version {meta.get('version')!r}; this creature-puppet reads version {MODEL_VERSION}",
+                             path, field="version")
+        try:
+            arrays = _read_npz(data, path)
+        except zipfile.BadZipFile as err:
+            raise InputError(f"arrays.npz is not a zip container: {err}", path, field="arrays.npz") from None
+        except (NotImplementedError, zipfile.LargeZipFile) as err:
+            raise InputError(f"arrays.npz: unsupported zip container: {err}", path, field="arrays.npz") from None
     return meta, arrays
 
 

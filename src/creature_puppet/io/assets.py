@@ -1,6 +1,7 @@
 """Load what a puppet spec names: the character, its cyclic animations and the performer clips.
 
-Paths in a spec are relative to the data root unless absolute. ``demo:NAME`` names an asset
+Paths in a spec are relative to the data root and must stay inside it (no absolute paths,
+no ``..`` escape, symbolic links followed: :func:`resolve_in_root`). ``demo:NAME`` names an asset
 that lives in code, not in a file: this module parses the name (``demo:LABEL?k=v&...``, the
 parameters are numbers) and asks the ``embedded=`` provider (:class:`EmbeddedAssets`) for it;
 io/ does not import :mod:`creature_puppet.demo` itself. :mod:`creature_puppet.assets` passes
@@ -10,6 +11,7 @@ callers that accept specs with ``demo:`` names load through it.
 
 from __future__ import annotations
 
+import math
 import os
 from pathlib import Path
 from typing import TYPE_CHECKING, Protocol
@@ -21,6 +23,8 @@ from ..core.character import Character
 from ..core.design import DesignData
 from ..core.errors import InputError
 from ..core.motion import DofTable, PerformerMotion
+from ..core.validate import MAX_DURATION_S
+from .boundary import reader_boundary
 
 if TYPE_CHECKING:  # io imports core only; the spec is read by attribute
     from ..config import PuppetSpec
@@ -35,6 +39,7 @@ __all__ = [
     "load_design_data",
     "load_performer",
     "resolve",
+    "resolve_in_root",
 ]
 
 DEMO_SCHEME = "demo:"
@@ -55,6 +60,29 @@ def resolve(name: str, data_root: str | Path | None) -> Path:
         return p
     return Path(data_root if data_root is not None else default_data_root()) / p
 
+
+def resolve_in_root(name: str, data_root: str | Path | None, where: str) -> Path:
+    """The file a spec path names inside the data root; InputError at the spec key ``where``
+    for an absolute path or one that leaves the data root (after following links)."""
+    root = Path(data_root if data_root is not None else default_data_root())
+    p = Path(name)
+    if "\x00" in name or p.is_absolute() or name.startswith(("/", "\\")) or (len(name) > 1 and name[1] == ":"):
+        raise InputError(f"{name!r}: an absolute path; spec paths are relative to the data root ({root})", field=where)
+    try:
+        base = root.resolve()
+        target = (base / p).resolve()
+    except (OSError, RuntimeError) as err:
+        raise InputError(f"{name!r} cannot be resolved: {err}", field=where) from None
+    if not target.is_relative_to(base):
+        raise InputError(f"{name!r} leaves the data root ({root}); spec paths must stay inside it", field=where)
+    return root / p
+
+
+#: Largest values of the ``demo:`` parameters (``seconds`` also at most MAX_DURATION_S).
+_DEMO_RANGES: dict[str, tuple[float, float]] = {
+    "seconds": (0.1, MAX_DURATION_S), "cadence": (0.1, 10.0), "seed": (0, 2**31 - 1), "height_m": (0.3, 5.0),
+    "heading": (-1e3, 1e3),
+}
 
 #: The parameters a ``demo:`` name may carry (``demo:walk?seconds=6&seed=2``).
 DEMO_PARAMETERS: tuple[str, ...] = ("seconds", "cadence", "seed", "height_m", "heading")
@@ -87,6 +115,9 @@ def _demo_params(name: str, where: str) -> tuple[str, dict[str, float]]:
             params[k] = float(v)
         except ValueError:
             raise InputError(f"demo parameter {k}={v!r} is not a number", field=where) from None
+        lo, hi = _DEMO_RANGES[k]
+        if not (math.isfinite(params[k]) and lo <= params[k] <= hi):
+            raise InputError(f"demo parameter {k}={v!r}: expected a number in [{lo:g}, {hi:g}]", field=where)
     return label, params
 
 
@@ -110,7 +141,7 @@ def load_character(name: str, data_root: str | Path | None = None, *, fps: float
             return provider.character(label, params, fps=fps)
         except ValueError as e:
             raise InputError(str(e), field=where) from None
-    path = resolve(name, data_root)
+    path = resolve_in_root(name, data_root, where)
     if not path.is_file():
         raise InputError(f"no such file (data root: {data_root or default_data_root()})", path, field=None)
     from .gltf import read_gltf
@@ -131,7 +162,7 @@ def load_performer(name: str, data_root: str | Path | None = None, *, fps: float
         except ValueError as e:
             raise InputError(str(e), field=where) from None
     else:
-        path = resolve(name, data_root)
+        path = resolve_in_root(name, data_root, where)
         if not path.is_file():
             raise InputError(f"no such file (data root: {data_root or default_data_root()})", path)
         from .performer import read_performer
@@ -150,6 +181,11 @@ def load_design_data(spec: PuppetSpec, data_root: str | Path | None = None, *,
                      embedded: EmbeddedAssets | None = None) -> DesignData:
     """Load the character and clips that ``spec`` names (errors name the spec key); ``demo:``
     names come from ``embedded`` (see :mod:`creature_puppet.assets`)."""
+    with reader_boundary(spec.source or "<spec>", "spec"):
+        return _load_design_data(spec, data_root, embedded)
+
+
+def _load_design_data(spec: PuppetSpec, data_root: str | Path | None, embedded: EmbeddedAssets | None) -> DesignData:
     fps = spec.parameters.fps
     character = load_character(spec.character, data_root, fps=fps, embedded=embedded)
     try:

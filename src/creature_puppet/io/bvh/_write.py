@@ -11,6 +11,7 @@ import numpy as np
 from ...core import quat
 from ...core.motion import SkeletalAnimation
 from ...core.skeleton import Skeleton
+from ...core.validate import check_output_finite
 from ..files import write_text_atomic
 
 
@@ -71,6 +72,10 @@ def write_bvh(
         Decimals printed.
     """
     n = skeleton.n_joints
+    check_output_finite({"skeleton rest translations": skeleton.rest_translations,
+                         "skeleton rest rotations": skeleton.rest_rotations, "skeleton rest scales": skeleton.rest_scales,
+                         "local rotations": animation.local_rotations, "local translations": animation.local_translations,
+                         "local scales": animation.local_scales, "fps": np.float64(animation.fps)}, path)
     if animation.n_joints != n:
         raise ValueError(f"animation has {animation.n_joints} joints, skeleton has {n}")
     for name in skeleton.names:
@@ -176,6 +181,7 @@ def write_bvh(
         stack.extend((c, depth + 1, False) for c in reversed(children[j]))
     values = np.concatenate(columns, axis=1) if columns else np.zeros((animation.n_frames, 0))
     values = np.where(np.abs(values) < tol, 0.0, values)  # no "-0.000000"
+    check_output_finite({"motion values": values}, path)
     header += ["MOTION", f"Frames: {animation.n_frames}", f"Frame Time: {1.0 / animation.fps:.9g}"]
     row_fmt = " ".join([fmt_num] * values.shape[1])
     text = "\n".join(header) + "\n" + "".join(row_fmt % tuple(r) + "\n" for r in values.tolist())

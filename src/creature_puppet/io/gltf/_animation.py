@@ -10,6 +10,7 @@ import numpy as np
 from ...core import quat
 from ...core.motion import SkeletalAnimation
 from ...core.skeleton import Skeleton
+from ...core.validate import MAX_FRAME_JOINTS, check_duration
 from ._document import _Document
 
 _FRAME_SLACK = 1e-3  # fraction of a frame: float32 key times still reach the last whole frame
@@ -63,6 +64,8 @@ def _channels(doc: _Document, anim: Any, ai: int, cache: dict[Any, np.ndarray]) 
             raise doc.error(f"unsupported interpolation {interp!r}", f"{swhere}.interpolation")
         path = channel["target"].get("path")
         node = channel["target"].get("node")
+        if not isinstance(path, str):
+            raise doc.error(f"must be a string, got {type(path).__name__}", f"{where}.target.path")
         times = _key_times(doc, sampler.get("input"), f"{swhere}.input", cache)
         if path not in _PATH_TYPES and path != "weights":
             raise doc.error(f"unsupported target path {path!r}", f"{where}.target.path")
@@ -156,7 +159,11 @@ def _build_animations(doc: _Document, skeleton: Skeleton, order: list[int], fps:
     out: dict[str, SkeletalAnimation] = {}
     for name, channels, t_lo, t_hi in _animations(doc):
         duration = t_hi - t_lo
+        check_duration(duration, fps, doc.path, f"animations '{name}' (its key times)")
         n_frames = int(np.floor(duration * fps + _FRAME_SLACK)) + 1
+        if n_frames * max(skeleton.n_joints, 1) > MAX_FRAME_JOINTS:
+            raise doc.error(f"{n_frames} frames x {skeleton.n_joints} joints at {fps:g} fps is more than "
+                            f"{MAX_FRAME_JOINTS} samples", f"animations '{name}'")
         t = t_lo + np.arange(n_frames) / fps
         lr = np.repeat(skeleton.rest_rotations[None], n_frames, axis=0)
         lt = np.repeat(skeleton.rest_translations[None], n_frames, axis=0)

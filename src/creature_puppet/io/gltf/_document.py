@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import base64
 import binascii
-import json
 import os
 import struct
 from pathlib import Path
@@ -15,6 +14,8 @@ from urllib.parse import unquote, unquote_to_bytes
 import numpy as np
 
 from ...core.errors import InputError
+from ...core.validate import MAX_ACCESSOR_BYTES, MAX_ACCESSOR_COUNT, MAX_GLTF_BYTES
+from ..boundary import decode_utf8, load_json, read_bytes
 
 _GLB_MAGIC = b"glTF"
 _CHUNK_JSON = 0x4E4F534A
@@ -48,26 +49,24 @@ class _Document:
 
     def __init__(self, path: str | os.PathLike[str]):
         self.path = Path(path)
-        data = self.path.read_bytes()
+        data = read_bytes(self.path, MAX_GLTF_BYTES)
         self._bin: bytes | None = None
         self.is_glb = data[:4] == _GLB_MAGIC or self.path.suffix.lower() == ".glb"
         if self.is_glb:
             text = self._parse_glb(data)
         else:
             text = data
-        try:
-            doc = json.loads(text.decode("utf-8"))
-        except UnicodeDecodeError as err:
-            raise InputError(f"JSON is not UTF-8: {err}", self.path) from None
-        except json.JSONDecodeError as err:
-            raise InputError(f"invalid JSON: {err.msg} (column {err.colno})", self.path, line=err.lineno) from None
+        doc = load_json(decode_utf8(text, self.path, bom=False), self.path)
         if not isinstance(doc, dict):
             raise InputError("the JSON top level must be an object", self.path)
         self.json: dict[str, Any] = doc
         version = str(self.get_dict(doc, "asset", "asset").get("version", ""))
         if not version.startswith("2."):
             raise InputError(f"unsupported glTF version {version!r}, expected 2.x", self.path, field="asset.version")
-        required = set(doc.get("extensionsRequired", [])) - _SUPPORTED_REQUIRED_EXTENSIONS
+        required = doc.get("extensionsRequired", [])
+        if not isinstance(required, list) or not all(isinstance(e, str) for e in required):
+            raise InputError("must be an array of extension names", self.path, field="extensionsRequired")
+        required = set(required) - _SUPPORTED_REQUIRED_EXTENSIONS
         if required:
             raise InputError(f"unsupported required extensions: {sorted(required)}", self.path, field="extensionsRequired")
         self._buffers: dict[int, memoryview] = {}
@@ -133,7 +132,7 @@ class _Document:
 
     def item(self, kind: str, index: Any, where: str) -> dict:
         """``self.json[kind][index]``, or an InputError at ``where`` if it does not exist."""
-        items = self.json.get(kind, [])
+        items = self.items(kind)
         if not isinstance(index, int) or isinstance(index, bool) or not (0 <= index < len(items)):
             raise self.error(f"refers to {kind}[{index}], but the file has {len(items)} {kind}", where)
         value = items[index]
@@ -160,13 +159,30 @@ class _Document:
                 except binascii.Error as err:
                     raise self.error(f"bad base64 in data: URI: {err}", where) from None
             return unquote_to_bytes(payload)
-        if "://" in uri:
+        return read_bytes(self._confined(uri, where), MAX_GLTF_BYTES, what="file this uri names", field=where,
+                          report=self.path)
+
+    def _confined(self, uri: str, where: str) -> Path:
+        """The file a relative ``uri`` names inside the .gltf's own folder (or below it): no
+        URL schemes, absolute paths, drive letters or ``..`` escapes; symbolic links are
+        followed and must stay inside too."""
+        if "://" in uri or uri.startswith("file:"):
             raise self.error(f"external URL {uri[:60]!r} is not supported (only files beside the .gltf)", where)
-        file = self.path.parent / unquote(uri)
+        name = unquote(uri)
+        if "\x00" in name:
+            raise self.error("uri holds a NUL character", where)
+        rel = Path(name)
+        if rel.is_absolute() or name.startswith(("/", "\\")) or (len(name) > 1 and name[1] == ":"):
+            raise self.error(f"uri {uri[:60]!r} is an absolute path; only files beside the .gltf are read", where)
+        folder = self.path.parent.resolve()
         try:
-            return file.read_bytes()
-        except OSError as err:
-            raise self.error(f"cannot read {str(file)!r}: {err.strerror or err}", where) from None
+            target = (folder / rel).resolve()
+        except (OSError, RuntimeError) as err:
+            raise self.error(f"uri {uri[:60]!r} cannot be resolved: {err}", where) from None
+        if not target.is_relative_to(folder):
+            raise self.error(f"uri {uri[:60]!r} points outside the folder of the .gltf; only files beside it are read",
+                             where)
+        return target
 
     def buffer(self, index: int, where: str) -> memoryview:
         if index in self._buffers:
@@ -270,8 +286,11 @@ class _Document:
             raise self.error(f"unsupported type {acc.get('type')!r}", f"{where}.type")
         rows, cols = shape
         count = acc.get("count")
-        if not isinstance(count, int) or count < 0:
+        if not isinstance(count, int) or isinstance(count, bool) or count < 0:
             raise self.error(f"count must be a non-negative integer, got {count!r}", f"{where}.count")
+        if count > MAX_ACCESSOR_COUNT or count * rows * cols * dtype.itemsize > MAX_ACCESSOR_BYTES:
+            raise self.error(f"count {count} is more than this reader decodes ({MAX_ACCESSOR_COUNT} elements, "
+                             f"{MAX_ACCESSOR_BYTES} bytes)", f"{where}.count")
         if "bufferView" in acc:
             arr = self._elements(acc["bufferView"], acc.get("byteOffset", 0), dtype, count, rows, cols, where)
         else:
@@ -298,8 +317,9 @@ class _Document:
         if not isinstance(sparse, dict):
             raise self.error("must be an object", where)
         n = sparse.get("count")
-        if not isinstance(n, int) or n < 1:
-            raise self.error(f"count must be a positive integer, got {n!r}", f"{where}.count")
+        if not isinstance(n, int) or isinstance(n, bool) or not 1 <= n <= arr.shape[0]:
+            raise self.error(f"count must be an integer in 1..{arr.shape[0]} (the accessor's count), got {n!r}",
+                             f"{where}.count")
         ind = sparse.get("indices")
         val = sparse.get("values")
         if not isinstance(ind, dict) or not isinstance(val, dict):
@@ -324,7 +344,10 @@ class _Document:
         acc = self.item("accessors", index, where)
         if acc.get("type") not in types:
             raise self.error(f"expected an accessor of type {' or '.join(types)}, accessors[{index}] is {acc.get('type')!r}", where)
-        return np.asarray(self.accessor(index, where), dtype=np.float64)
+        arr = np.asarray(self.accessor(index, where), dtype=np.float64)
+        if not np.all(np.isfinite(arr)):
+            raise self.error("holds NaN or infinity (glTF float data must be finite)", f"accessors[{index}]")
+        return arr
 
     def int_accessor(self, index: Any, where: str, *, types: tuple[str, ...]) -> np.ndarray:
         """Decode an unsigned-integer accessor that must be one of ``types``, as int64."""

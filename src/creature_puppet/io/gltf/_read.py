@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import os
 
-import numpy as np
-
 from ...core.character import Character
 from ...core.conventions import DEFAULT_FPS
 from ...core.errors import InputError
+from ...core.validate import check_fps
+from ..boundary import reader_boundary
 from ._animation import _build_animations
 from ._document import _Document
 from ._scene import _build_meshes, _build_skeleton, _NodeTree
@@ -46,8 +46,12 @@ def read_gltf(path: str | os.PathLike[str], *, fps: float = DEFAULT_FPS) -> Char
     OSError
         The file cannot be read.
     """
-    if not (fps > 0 and np.isfinite(fps)):
-        raise ValueError(f"fps: must be a positive number, got {fps}")
+    fps = check_fps(fps, None, "fps")
+    with reader_boundary(path, "glTF file"):
+        return _read_gltf(path, fps)
+
+
+def _read_gltf(path: str | os.PathLike[str], fps: float) -> Character:
     doc = _Document(path)
     tree = _NodeTree(doc)
     if not doc.items("skins"):

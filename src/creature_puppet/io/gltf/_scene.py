@@ -28,7 +28,7 @@ def _decompose(m: np.ndarray, doc: _Document, where: str) -> tuple[np.ndarray, n
     t = m[:3, 3].copy()
     basis = m[:3, :3]
     s = np.linalg.norm(basis, axis=0)
-    if np.any(s < 1e-12):
+    if np.any(s < 1e-12) or np.any(s > 1e12):
         raise doc.error("matrix has a zero scale and cannot be decomposed to TRS", where)
     if np.linalg.det(basis) < 0:
         s[0] = -s[0]
@@ -65,7 +65,10 @@ class _NodeTree:
             where = f"nodes[{i}]"
             if not isinstance(node, dict):
                 raise doc.error("must be an object", where)
-            for c in node.get("children", []):
+            children = node.get("children", [])
+            if not isinstance(children, list):
+                raise doc.error("must be an array of node indices", f"{where}.children")
+            for c in children:
                 if not isinstance(c, int) or not 0 <= c < n or c == i:
                     raise doc.error(f"child {c!r} is not a node of this file", f"{where}.children")
                 if self.parent[c] >= 0:
@@ -82,6 +85,9 @@ class _NodeTree:
                     raise doc.error("rotation must be a unit quaternion", f"{where}.rotation")
                 self.r[i] = quat.normalize(r[[3, 0, 1, 2]])
                 self.s[i] = _vector(doc, node, "scale", [1.0, 1.0, 1.0], where)
+                if np.any(np.abs(self.s[i]) < 1e-12) or np.any(np.abs(self.s[i]) > 1e12):
+                    raise doc.error(f"scale {self.s[i].tolist()} has a zero or huge component (a node must be "
+                                    "invertible)", f"{where}.scale")
         # depth-first order over the forest; any node left over sits on a cycle
         self.preorder: list[int] = []
         stack = [i for i in range(n - 1, -1, -1) if self.parent[i] < 0]

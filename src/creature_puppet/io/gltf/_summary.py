@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 
 from ...core import quat
+from ..boundary import reader_boundary
 from ._animation import _animations
 from ._document import _Document
 from ._scene import _NodeTree
@@ -37,6 +38,11 @@ def gltf_summary(path: str | os.PathLike[str]) -> dict[str, Any]:
     InputError
         As :func:`read_gltf`.
     """
+    with reader_boundary(path, "glTF file"):
+        return _gltf_summary(path)
+
+
+def _gltf_summary(path: str | os.PathLike[str]) -> dict[str, Any]:
     doc = _Document(path)
     tree = _NodeTree(doc)
     joints: set[int] = set()
@@ -53,10 +59,15 @@ def gltf_summary(path: str | os.PathLike[str]) -> dict[str, Any]:
     skinned_meshes = {n.get("mesh") for n in doc.items("nodes") if "skin" in n}
     meshes = []
     for mi, mesh in enumerate(doc.items("meshes")):
+        if not isinstance(mesh, dict) or not isinstance(mesh.get("primitives", []), list):
+            raise doc.error("must be an object with a primitives array", f"meshes[{mi}]")
         prims = mesh.get("primitives", [])
         n_vertices = 0
         for pi, prim in enumerate(prims):
-            pos = prim.get("attributes", {}).get("POSITION")
+            attrs = prim.get("attributes", {}) if isinstance(prim, dict) else None
+            if not isinstance(attrs, dict):
+                raise doc.error("a primitive needs an attributes object", f"meshes[{mi}].primitives[{pi}]")
+            pos = attrs.get("POSITION")
             if pos is not None:
                 n_vertices += int(doc.item("accessors", pos, f"meshes[{mi}].primitives[{pi}].attributes.POSITION").get("count", 0))
         meshes.append({"name": mesh.get("name"), "n_primitives": len(prims), "n_vertices": n_vertices, "skinned": mi in skinned_meshes})

@@ -14,6 +14,7 @@ from ...core import quat
 from ...core.character import Character, SkinnedMesh
 from ...core.motion import SkeletalAnimation
 from ...core.skeleton import Skeleton, global_matrices
+from ...core.validate import check_output_finite
 from ..files import write_bytes_atomic
 from ._document import _TRIANGLES
 
@@ -209,6 +210,23 @@ def _append_animation(gltf: Any, blob: _Blob, skeleton: Skeleton, anim: Skeletal
     gltf.animations.append(pygltflib.Animation(name=name, samplers=samplers, channels=channels))
 
 
+def _check_finite(path, character: Character, named: list) -> None:
+    """Refuse (before anything is written) a character or animation holding NaN or infinity:
+    glTF requires finite floats, and a viewer shows nothing sensible for them."""
+    sk = character.skeleton
+    arrays: dict = {"skeleton rest translations": sk.rest_translations, "skeleton rest rotations": sk.rest_rotations,
+                    "skeleton rest scales": sk.rest_scales}
+    for m in character.meshes:
+        for key in ("positions", "normals", "uvs", "weights", "inverse_bind_matrices", "base_color"):
+            arrays[f"mesh {m.name!r} {key}"] = getattr(m, key)
+    for name, a in named:
+        arrays[f"animation {name!r} local rotations"] = a.local_rotations
+        arrays[f"animation {name!r} local translations"] = a.local_translations
+        arrays[f"animation {name!r} local scales"] = a.local_scales
+        arrays[f"animation {name!r} fps"] = np.float64(a.fps)
+    check_output_finite(arrays, path)
+
+
 def write_glb(
     path: str | os.PathLike[str],
     character: Character,
@@ -254,6 +272,7 @@ def write_glb(
         named = list(animations.items())
     else:
         named = [(a.name, a) for a in animations]
+    _check_finite(path, character, named)
 
     gltf = pygltflib.GLTF2(asset=pygltflib.Asset(version="2.0", generator=f"creature-puppet {__version__}"))
     gltf.scenes = [pygltflib.Scene(nodes=[int(j) for j in np.flatnonzero(skeleton.parents < 0)])]

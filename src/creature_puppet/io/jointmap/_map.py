@@ -3,7 +3,6 @@
 
 from __future__ import annotations
 
-import json
 import os
 import re
 import tomllib
@@ -223,10 +222,9 @@ def load_joint_map(path: str | os.PathLike) -> JointMap:
         values that are not names.
     """
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except OSError as err:
-        raise InputError(f"cannot read the joint map: {err.strerror or err}", path) from None
+    from ..boundary import load_json, read_text
+
+    text = read_text(path, cap=2**20, what="joint map")
     suffix = path.suffix.lower()
     if suffix == ".toml":
         try:
@@ -234,11 +232,10 @@ def load_joint_map(path: str | os.PathLike) -> JointMap:
         except tomllib.TOMLDecodeError as err:
             m = re.search(r"line (\d+)", str(err))
             raise InputError(f"not valid TOML: {err}", path, int(m.group(1)) if m else None) from None
+        except RecursionError:
+            raise InputError("not valid TOML: nested too deeply", path) from None
     elif suffix == ".json":
-        try:
-            data = json.loads(text)
-        except json.JSONDecodeError as err:
-            raise InputError(f"not valid JSON: {err.msg}", path, err.lineno) from None
+        data = load_json(text, path)
     else:
         raise InputError("a joint map file must end in .toml or .json", path)
     if not isinstance(data, dict):
