@@ -1,0 +1,241 @@
+"""Helpers of the hostile-input tests (tests/io/test_hostile_*.py, tests/test_hostile_spec.py) and
+of the fuzzing harness (fuzz/): small seeds cut from real files, mutations, and the contract of
+the command line on bad input.
+
+The contract: ``creature_puppet.cli.main`` returns 0 or 2; on 2, stderr is exactly one line
+``creature-puppet: error: FILE...`` naming the bad file (or the output it refused to write), and
+no output file appears; on 0, every output holds finite numbers only. Anything else (another
+exception, a traceback) fails.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import re
+import struct
+from contextlib import redirect_stderr, redirect_stdout
+from pathlib import Path
+
+import numpy as np
+from hypothesis import strategies as st
+
+from creature_puppet.cli import main
+
+REPO = Path(__file__).resolve().parents[1]
+FIXTURES = REPO / "tests" / "data"
+
+#: Values a careless or hostile file puts where a number or a name belongs.
+NASTY_TOKENS: tuple[bytes, ...] = (
+    b"nan", b"NaN", b"inf", b"-inf", b"1e308", b"-1e308", b"1e-320", b"0", b"-0", b"-1", b"1e9", b"1e300",
+    b"4294967296", b"99999999999999999999999", b"", b"{", b"}", b"[", b"]", b",", b":", b'"', b"x", b"\xff\xfe",
+    b"\x00", b"true", b"null", b"0.0", b"1e7",
+)
+#: JSON values put in place of a field.
+NASTY_VALUES: tuple = (
+    5, -1, 0, 2**33, 1e308, -1e308, float("nan"), float("inf"), "x", "", [], {}, [0, 0, 0], [1e308] * 3, None, True,
+    [[]], {"a": 1}, 0.5, "../../../../etc/passwd", "/dev/zero",
+)
+_TOKEN = re.compile(rb"-?\d+(?:\.\d+)?(?:[eE][-+]?\d+)?|[A-Za-z_][A-Za-z_0-9]*|[{}\[\],:\"]")
+
+
+# ---------------------------------------------------------------- the contract
+def run_cli(argv: list) -> tuple[int, str, str]:
+    """``main(argv)`` in this process: (exit status, stdout, stderr)."""
+    out, err = io.StringIO(), io.StringIO()
+    with redirect_stdout(out), redirect_stderr(err):
+        try:
+            code = main([str(a) for a in argv])
+        except SystemExit as e:  # argparse
+            code = e.code if isinstance(e.code, int) else 2
+    return code, out.getvalue(), err.getvalue()
+
+
+def check_contract(argv: list, names: list, outputs: list | None = None) -> int:
+    """Run the command and assert the contract (module docstring); returns the exit status.
+
+    ``names``: the files of which the error line must name one; ``outputs``: files the command
+    writes (absent beforehand)."""
+    outputs = [Path(o) for o in outputs or []]
+    for o in outputs:
+        if o.exists():
+            o.unlink()
+    code, _, err = run_cli(argv)
+    assert "Traceback" not in err, err
+    assert code in (0, 2), (code, err)
+    if code == 2:
+        lines = err.splitlines()
+        assert len(lines) == 1, err
+        assert lines[0].startswith("creature-puppet: error: "), err
+        assert any(str(n) in lines[0] for n in names), (names, err)
+        for o in outputs:
+            assert not o.exists(), f"{o} written although the command failed: {err}"
+    else:
+        for o in outputs:
+            if o.exists():
+                assert_finite_output(o)
+    return code
+
+
+def assert_finite_output(path: Path) -> None:
+    """The output file holds finite numbers only (BVH, performer JSON/CSV, GLB, report JSON)."""
+    suffix = path.suffix.lower()
+    if suffix == ".bvh":
+        text = path.read_text()
+        body = text[text.index("MOTION"):]
+        assert not re.search(r"(?i)\b(nan|inf|infinity)\b", body), f"{path}: non-finite value"
+    elif suffix == ".csv":
+        assert not re.search(r"(?i)\b(nan|inf|infinity)\b", path.read_text()), f"{path}: non-finite value"
+    elif suffix == ".json":
+        def bad(token: str):
+            raise AssertionError(f"{path}: {token}")
+
+        json.loads(path.read_text(), parse_constant=bad)
+    elif suffix == ".glb":
+        from creature_puppet.io.gltf import read_gltf
+
+        read_gltf(path)  # refuses NaN or infinity in any float accessor
+
+
+# ---------------------------------------------------------------- seeds
+def bvh_seed(path: Path, n_frames: int) -> bytes:
+    """The hierarchy and the first ``n_frames`` motion rows of a BVH file."""
+    lines = path.read_text(encoding="utf-8-sig").splitlines()
+    m = next(k for k, line in enumerate(lines) if line.strip().upper() == "MOTION")
+    rows = [line for line in lines[m + 3:] if line.strip()][:n_frames]
+    head = lines[: m + 1] + [f"Frames: {len(rows)}", lines[m + 2]]
+    return ("\n".join(head + rows) + "\n").encode()
+
+
+def kinect_seed(path: Path, n_rows: int) -> bytes:
+    """The first ``n_rows`` tracked rows of an MSRC-12 Kinect v1 recording."""
+    rows = []
+    for line in path.read_text().splitlines():
+        parts = line.split()
+        if parts and any(float(x) != 0.0 for x in parts[1:]):
+            rows.append(line)
+        if len(rows) >= n_rows:
+            break
+    return ("\n".join(rows) + "\n").encode()
+
+
+def glb_parts(data: bytes) -> tuple[dict, bytes]:
+    """The JSON and BIN chunks of a GLB."""
+    (json_len,) = struct.unpack_from("<I", data, 12)
+    doc = json.loads(data[20:20 + json_len])
+    bin_chunk = b""
+    if 20 + json_len + 8 <= len(data):
+        (bin_len,) = struct.unpack_from("<I", data, 20 + json_len)
+        bin_chunk = data[28 + json_len:28 + json_len + bin_len]
+    return doc, bin_chunk
+
+
+def make_glb(doc_or_text, bin_chunk: bytes) -> bytes:
+    """A GLB of a JSON document (or JSON bytes) and a BIN chunk, with consistent lengths."""
+    text = doc_or_text if isinstance(doc_or_text, bytes) else json.dumps(doc_or_text).encode()
+    text += b" " * (-len(text) % 4)
+    bin_chunk = bin_chunk + b"\0" * (-len(bin_chunk) % 4)
+    chunks = struct.pack("<II", len(text), 0x4E4F534A) + text
+    if bin_chunk:
+        chunks += struct.pack("<II", len(bin_chunk), 0x004E4942) + bin_chunk
+    return struct.pack("<4sII", b"glTF", 2, 12 + len(chunks)) + chunks
+
+
+def trim_glb(data: bytes, max_keys: int = 8) -> bytes:
+    """A GLB with its animations cut to their first ``max_keys`` keys (the accessors' counts
+    lowered: a smaller, faster seed with the same structure)."""
+    doc, bin_chunk = glb_parts(data)
+    for anim in doc.get("animations", []):
+        for s in anim["samplers"]:
+            per_key = 3 if s.get("interpolation") == "CUBICSPLINE" else 1
+            for key, n in (("input", max_keys), ("output", max_keys * per_key)):
+                acc = doc["accessors"][s[key]]
+                acc["count"] = min(acc["count"], n)
+                acc.pop("min", None)
+                acc.pop("max", None)
+    return make_glb(doc, bin_chunk)
+
+
+# ---------------------------------------------------------------- mutations
+@st.composite
+def mutated_bytes(draw, seed: bytes, max_ops: int = 3) -> bytes:
+    """``seed`` after 1..max_ops of: truncation, byte flips, a token replaced by a nasty one,
+    two tokens swapped, a line duplicated, deleted or swapped."""
+    data = bytearray(seed)
+    for _ in range(draw(st.integers(1, max_ops))):
+        op = draw(st.sampled_from(("truncate", "flip", "replace", "replace", "replace", "swap", "dup", "delete",
+                                   "lines")))
+        if not data:
+            break
+        if op == "truncate":
+            data = data[: draw(st.integers(0, len(data) - 1))]
+        elif op == "flip":
+            i = draw(st.integers(0, len(data) - 1))
+            data[i] = draw(st.integers(0, 255))
+        elif op in ("replace", "swap"):
+            spans = [m.span() for m in _TOKEN.finditer(bytes(data))]
+            if not spans:
+                continue
+            a = draw(st.integers(0, len(spans) - 1))
+            if op == "replace":
+                s, e = spans[a]
+                data[s:e] = draw(st.sampled_from(NASTY_TOKENS))
+            else:
+                b = draw(st.integers(0, len(spans) - 1))
+                (s1, e1), (s2, e2) = sorted((spans[a], spans[b]))
+                if e1 <= s2:
+                    data = data[:s1] + data[s2:e2] + data[e1:s2] + data[s1:e1] + data[e2:]
+        else:
+            lines = bytes(data).split(b"\n")
+            i = draw(st.integers(0, len(lines) - 1))
+            if op == "dup":
+                lines.insert(i, lines[i])
+            elif op == "delete":
+                del lines[i]
+            else:
+                j = draw(st.integers(0, len(lines) - 1))
+                lines[i], lines[j] = lines[j], lines[i]
+            data = bytearray(b"\n".join(lines))
+    return bytes(data)
+
+
+def _paths(value, prefix=()) -> list[tuple]:
+    out = [prefix]
+    if isinstance(value, dict):
+        for k, v in value.items():
+            out += _paths(v, prefix + (k,))
+    elif isinstance(value, list):
+        for k, v in enumerate(value[:6]):  # the first few items of long arrays
+            out += _paths(v, prefix + (k,))
+    return out
+
+
+@st.composite
+def mutated_json(draw, doc, max_ops: int = 3):
+    """A deep copy of the JSON ``doc`` with 1..max_ops fields replaced by nasty values, deleted,
+    or (numbers) scaled by a huge or tiny factor."""
+    doc = json.loads(json.dumps(doc))
+    for _ in range(draw(st.integers(1, max_ops))):
+        paths = [p for p in _paths(doc) if p]
+        if not paths:
+            break
+        path = draw(st.sampled_from(paths))
+        parent = doc
+        for k in path[:-1]:
+            parent = parent[k]
+        key = path[-1]
+        op = draw(st.sampled_from(("value", "value", "delete", "scale")))
+        if op == "delete":
+            del parent[key]
+        elif op == "scale" and isinstance(parent[key], (int, float)) and not isinstance(parent[key], bool):
+            parent[key] = parent[key] * draw(st.sampled_from((1e9, 1e300, -1.0, 0.0, 1e-300, 2**31)))
+        else:
+            parent[key] = draw(st.sampled_from(NASTY_VALUES))
+    return doc
+
+
+def npy_bytes(shape: tuple, dtype: str, payload: bytes | None = None) -> bytes:
+    """An .npy member whose header claims ``shape`` and ``dtype`` (``payload`` default: none)."""
+    buf = io.BytesIO()
+    np.lib.format.write_array_header_1_0(buf, {"descr": np.dtype(dtype).str, "fortran_order": False, "shape": shape})
+    return buf.getvalue() + (payload or b"")
