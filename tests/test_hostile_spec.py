@@ -1,0 +1,117 @@
+"""Hostile puppet specs: mutated TOML text and mutated tables go through the spec reader
+(``load_spec``/``parse_spec`` and ``load_design_data``, what ``train`` runs before designing),
+which raises one-line InputErrors naming the spec (or the data file) and the key; bad numbers and
+paths through ``creature-puppet train`` exit 2 before any design work."""
+
+from __future__ import annotations
+
+import tomllib
+from pathlib import Path
+
+import pytest
+from hostile_inputs import NASTY_VALUES, mutated_bytes, mutated_json, run_cli
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from creature_puppet.assets import load_design_data
+from creature_puppet.config import load_spec, parse_spec
+from creature_puppet.core.errors import InputError
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+SETTINGS = settings(max_examples=40, deadline=None,
+                    suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
+MINI = """name = "mini"
+[character]
+file = "demo:creature"
+[range_of_motion]
+character_animations = ["range_of_motion"]
+margin = 0.1
+performer = ["demo:raise_arm?seconds=1"]
+[[cyclic]]
+name = "walk"
+animation = "walk"
+performer = ["demo:walk?seconds=1", {file = "demo:walk?seconds=1&seed=2", frames = [0, 20]}]
+[non_cyclic]
+performer = ["demo:stand?seconds=1"]
+[tags]
+"leg_*" = ["l_hand", "l_foot"]
+"head" = ["head"]
+[parameters]
+fps = 30.0
+unit_frames = 10
+epsilon = 0.2
+alpha_mean = 1.0
+performer_range_percentile = 0.0
+weights = {mm = 10.0, ao = 2.5}
+"""
+
+
+def _load(check, data_root) -> None:
+    """Run the spec reader; any InputError must be one line naming a file."""
+    try:
+        spec = check()
+        load_design_data(spec, data_root)
+    except InputError as e:
+        text = str(e)
+        assert "\n" not in text and e.path is not None, text
+
+
+@SETTINGS
+@given(data=st.data())
+def test_mutated_spec_text_is_rejected_in_one_line_or_loads(data, data_root, tmp_path: Path) -> None:
+    seed = data.draw(st.sampled_from([MINI, (EXAMPLES / "fox.toml").read_text()])).encode()
+    path = tmp_path / "bad.toml"
+    path.write_bytes(data.draw(mutated_bytes(seed)))
+    _load(lambda: load_spec(path), data_root)
+
+
+@SETTINGS
+@given(data=st.data())
+def test_mutated_spec_tables_are_rejected_in_one_line_or_load(data, data_root) -> None:
+    doc = data.draw(mutated_json(tomllib.loads(MINI)))
+    _load(lambda: parse_spec(doc, "bad.toml"), data_root)
+
+
+@pytest.mark.parametrize(
+    "edit, key",
+    [
+        (("epsilon = 0.2", "epsilon = nan"), "parameters.epsilon"),
+        (("alpha_mean = 1.0", "alpha_mean = nan"), "parameters.alpha_mean"),
+        (("alpha_mean = 1.0", "alpha_mean = inf"), "parameters.alpha_mean"),
+        (("performer_range_percentile = 0.0", "performer_range_percentile = 150"),
+         "parameters.performer_range_percentile"),
+        (("fps = 30.0", "fps = 1e6"), "parameters.fps"),
+        (("unit_frames = 10", "unit_frames = 10000000"), "parameters.unit_frames"),
+        (("unit_frames = 10", "phase_samples = 1e7"), "parameters.phase_samples"),
+        (("margin = 0.1", "margin = 1e308"), "range_of_motion.margin"),
+        (("mm = 10.0", "mm = nan"), "parameters.weights.mm"),
+        (("frames = [0, 20]", "frames = [0, 100000000000]"), "cyclic[0].performer[1].frames"),
+        (("demo:walk?seconds=1\"", "demo:walk?seconds=1e9\""), "cyclic[0].performer[0]"),
+        (("demo:stand?seconds=1", "demo:stand?seconds=nan"), "non_cyclic.performer[0]"),
+        (('file = "demo:creature"', 'file = "../../../../etc/passwd"'), "character.file"),
+        (('file = "demo:creature"', 'file = "/etc/passwd"'), "character.file"),
+        (('"demo:raise_arm?seconds=1"', '"../outside.bvh"'), "range_of_motion.performer[0]"),
+    ],
+)
+def test_bad_numbers_and_paths_exit_2_naming_spec_and_key(edit, key, tmp_path: Path) -> None:
+    old, new = edit
+    assert old in MINI
+    spec = tmp_path / "bad.toml"
+    spec.write_text(MINI.replace(old, new, 1))
+    out = tmp_path / "x.puppet"
+    code, _, err = run_cli(["train", spec, "-o", out, "--data-root", tmp_path / "root"])
+    last = err.splitlines()[-1]  # train reports its progress on stderr before
+    assert code == 2 and "Traceback" not in err and last.startswith(f"creature-puppet: error: {spec}: {key}"), err
+    assert not out.exists()
+
+
+def test_non_utf8_spec_names_the_line(tmp_path: Path) -> None:
+    spec = tmp_path / "bad.toml"
+    spec.write_bytes(MINI.encode().replace(b'name = "mini"', b'name = "mini\xff"'))
+    code, _, err = run_cli(["train", spec])
+    assert code == 2 and f"{spec}:1: not UTF-8" in err, err
+
+
+def test_nasty_values_include_every_json_kind() -> None:
+    kinds = {type(v) for v in NASTY_VALUES}
+    assert {int, float, str, list, dict, type(None), bool} <= kinds
