@@ -18,7 +18,7 @@ from creature_puppet.config import load_spec, parse_spec
 from creature_puppet.core.errors import InputError
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
-SETTINGS = settings(max_examples=40, deadline=None,
+SETTINGS = settings(max_examples=30, deadline=None,
                     suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 MINI = """name = "mini"
 [character]

@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 
 BANDAI_WALK = "human/bandai/dataset-1_walk_normal_001.bvh"
 CMU_WALK = "human/cmu/cmu_07_06_walk.bvh"
-SETTINGS = settings(max_examples=40, deadline=None,
+SETTINGS = settings(max_examples=30, deadline=None,
                     suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 
 

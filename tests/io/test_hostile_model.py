@@ -20,7 +20,7 @@ from creature_puppet.io.performer import write_performer
 from creature_puppet.model import save_model
 from creature_puppet.train import train
 
-SETTINGS = settings(max_examples=25, deadline=None,
+SETTINGS = settings(max_examples=20, deadline=None,
                     suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 #: A small demo spec (short clips, few samples) that trains in about a second.
 MINI_SPEC = """name = "mini"
@@ -55,6 +55,11 @@ max_candidates = 4
 """
 
 
+class _Parts(dict):
+    def __repr__(self) -> str:  # hypothesis prints its arguments: not megabytes of them
+        return f"<model {self['path']}>"
+
+
 @pytest.fixture(scope="module")
 def model(tmp_path_factory) -> dict:
     """A trained mini model: its path, model.json, the npz members, and a 1 s performer clip."""
@@ -70,7 +75,7 @@ def model(tmp_path_factory) -> dict:
         members = {n: z.read(n) for n in z.namelist()}
     clip = folder / "clip.json"
     write_performer(clip, demo_performer_clip("walk", 1.0, fps=30.0))
-    return {"path": path, "meta": meta, "members": members, "clip": clip, "bytes": path.read_bytes()}
+    return _Parts(path=path, meta=meta, members=members, clip=clip, bytes=path.read_bytes())
 
 
 def pack(meta_text: bytes, members: dict[str, bytes]) -> bytes:

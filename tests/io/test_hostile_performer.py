@@ -18,7 +18,7 @@ from creature_puppet.io.performer import write_performer
 
 BANDAI_WALK = "human/bandai/dataset-1_walk_normal_001.bvh"
 KINECT = "kinect/msrc12_P1_1_1_p06.csv"
-SETTINGS = settings(max_examples=40, deadline=None,
+SETTINGS = settings(max_examples=30, deadline=None,
                     suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 
 

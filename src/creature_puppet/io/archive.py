@@ -133,6 +133,8 @@ def read_archive(path: str | Path) -> tuple[dict[str, Any], dict[str, np.ndarray
             raise InputError(f"not a creature-puppet model (not a zip container: {err})", path) from None
         except (NotImplementedError, zipfile.LargeZipFile) as err:
             raise InputError(f"unsupported zip container: {err}", path) from None
+        except OSError as err:  # a seek before the start of the file, ...: a damaged directory
+            raise InputError(f"damaged zip container: {err.strerror or err}", path) from None
         if not isinstance(meta, dict):
             raise InputError("model.json must be a JSON object", path, field="model.json")
         if meta.get("format") != MODEL_FORMAT:
@@ -146,6 +148,8 @@ def read_archive(path: str | Path) -> tuple[dict[str, Any], dict[str, np.ndarray
             raise InputError(f"arrays.npz is not a zip container: {err}", path, field="arrays.npz") from None
         except (NotImplementedError, zipfile.LargeZipFile) as err:
             raise InputError(f"arrays.npz: unsupported zip container: {err}", path, field="arrays.npz") from None
+        except OSError as err:
+            raise InputError(f"damaged zip container: {err.strerror or err}", path, field="arrays.npz") from None
     return meta, arrays
 
 
