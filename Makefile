@@ -7,7 +7,7 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
 OUT    ?= out/demo
 
-.PHONY: demo test bench install test-tools lint clean
+.PHONY: demo test bench install test-tools lint clean fuzz
 
 install: $(STAMP)
 
@@ -40,6 +40,17 @@ test: $(STAMP) test-tools
 bench: $(STAMP)
 	$(BIN)/python -m pytest benchmarks --benchmark-enable -p no:cacheprovider
 	$(BIN)/creature-puppet bench
+
+# fuzzing (atheris, the dev extra "fuzz"): every reader for FUZZ_SECONDS each; a traceback, a run
+# over 10 s or over 1 GB resident is saved under out/fuzz/ as crash-/timeout-/oom-<hash>; not in make test
+FUZZ_SECONDS ?= 120
+fuzz: $(STAMP)
+	$(BIN)/python -m pip install --quiet -e '.[dev,fuzz]'
+	mkdir -p out/fuzz
+	for t in bvh gltf performer spec model; do \
+	  $(BIN)/python fuzz/fuzz_$$t.py -rss_limit_mb=1024 -timeout=10 -max_total_time=$(FUZZ_SECONDS) \
+	    -print_final_stats=1 -artifact_prefix=out/fuzz/$$t- || exit 1; \
+	done
 
 lint: $(STAMP)
 	$(BIN)/ruff check src tests
