@@ -4,9 +4,9 @@ import atheris
 
 with atheris.instrument_imports(include=["creature_puppet"]):
     from _harness import DATA_ROOT, REPO, SCRATCH, main
-    from hostile_inputs import bvh_seed, check_contract
 
     import creature_puppet.io.bvh  # noqa: F401
+    from hostile_inputs import bvh_seed, check_contract
 
 BAD = SCRATCH / "bad.bvh"
 OUT = SCRATCH / "out.json"

@@ -6,9 +6,9 @@ import atheris
 
 with atheris.instrument_imports(include=["creature_puppet"]):
     from _harness import DATA_ROOT, SCRATCH, main
-    from hostile_inputs import check_contract, glb_parts, make_glb, trim_glb
 
     import creature_puppet.io.gltf  # noqa: F401
+    from hostile_inputs import check_contract, glb_parts, make_glb, trim_glb
 
 FOX = trim_glb((DATA_ROOT / "characters/Fox.glb").read_bytes(), 8)
 DOC, BIN = glb_parts(FOX)

@@ -6,9 +6,9 @@ import atheris
 
 with atheris.instrument_imports(include=["creature_puppet"]):
     from _harness import SCRATCH, main
-    from hostile_inputs import check_contract
 
     import creature_puppet.model  # noqa: F401
+    from hostile_inputs import check_contract
 
 BAD = SCRATCH / "bad.puppet"
 OUT = SCRATCH / "out.glb"

@@ -5,9 +5,9 @@ import atheris
 
 with atheris.instrument_imports(include=["creature_puppet"]):
     from _harness import DATA_ROOT, SCRATCH, main
-    from hostile_inputs import bvh_seed, check_contract, kinect_seed
 
     import creature_puppet.io.performer  # noqa: F401
+    from hostile_inputs import bvh_seed, check_contract, kinect_seed
 
 
 def test_one_input(data: bytes) -> None:

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import io
 import json
+import os
 import re
 import struct
 from contextlib import redirect_stderr, redirect_stdout
@@ -37,6 +38,11 @@ NASTY_VALUES: tuple = (
     [[]], {"a": 1}, 0.5, "../../../../etc/passwd", "/dev/zero",
 )
 _TOKEN = re.compile(rb"-?\d+(?:\.\d+)?(?:[eE][-+]?\d+)?|[A-Za-z_][A-Za-z_0-9]*|[{}\[\],:\"]")
+
+
+def budget(n: int) -> int:
+    """``n`` examples, times ``$HOSTILE_SCALE`` (default 1; e.g. 50 for a long run)."""
+    return max(1, int(n * float(os.environ.get("HOSTILE_SCALE", "1"))))
 
 
 # ---------------------------------------------------------------- the contract

@@ -9,11 +9,21 @@ import os
 from pathlib import Path
 
 import pytest
-from hostile_inputs import check_contract, glb_parts, make_glb, mutated_bytes, mutated_json, run_cli, trim_glb
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-SETTINGS = settings(max_examples=25, deadline=None,
+from hostile_inputs import (
+    budget,
+    check_contract,
+    glb_parts,
+    make_glb,
+    mutated_bytes,
+    mutated_json,
+    run_cli,
+    trim_glb,
+)
+
+SETTINGS = settings(max_examples=budget(25), deadline=None,
                     suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 
 

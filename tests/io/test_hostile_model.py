@@ -11,7 +11,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hostile_inputs import check_contract, mutated_bytes, mutated_json, npy_bytes, run_cli
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -19,8 +18,9 @@ from creature_puppet.demo import demo_performer_clip
 from creature_puppet.io.performer import write_performer
 from creature_puppet.model import save_model
 from creature_puppet.train import train
+from hostile_inputs import budget, check_contract, mutated_bytes, mutated_json, npy_bytes, run_cli
 
-SETTINGS = settings(max_examples=20, deadline=None,
+SETTINGS = settings(max_examples=budget(20), deadline=None,
                     suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 #: A small demo spec (short clips, few samples) that trains in about a second.
 MINI_SPEC = """name = "mini"
@@ -90,9 +90,14 @@ def pack(meta_text: bytes, members: dict[str, bytes]) -> bytes:
     return outer.getvalue()
 
 
+class _Members(dict):
+    def __repr__(self) -> str:
+        return f"<{len(self)} npz members>"
+
+
 @st.composite
 def tampered_members(draw, members: dict[str, bytes]) -> dict[str, bytes]:
-    members = dict(members)
+    members = _Members(members)
     name = draw(st.sampled_from(sorted(members)))
     op = draw(st.sampled_from(("huge", "object", "dtype", "truncate", "nan", "delete", "extra", "bytes")))
     arr = np.load(io.BytesIO(members[name]), allow_pickle=False)

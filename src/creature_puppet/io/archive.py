@@ -93,8 +93,8 @@ def _read_npz(data: bytearray, path: Path) -> dict[str, np.ndarray]:
                     shape, fortran, dtype = np.lib.format.read_array_header_2_0(f)
                 else:
                     raise ValueError(f"npy version {version}")
-            except ValueError as err:
-                raise InputError(f"bad npy header: {str(err)[:120]}", path, field=where) from None
+            except Exception as err:  # noqa: BLE001 - numpy's header parser (a literal_eval) raises many kinds
+                raise InputError(f"bad npy header: {type(err).__name__}: {str(err)[:120]}", path, field=where) from None
             if dtype.hasobject:
                 raise InputError("holds Python objects (would need a pickle): refused", path, field=where)
             count = int(np.prod(shape, dtype=np.int64)) if shape else 1
