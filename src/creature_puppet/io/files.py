@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 import os
 import tempfile
@@ -47,6 +48,14 @@ def write_text_atomic(path: str | Path, text: str) -> None:
     """Write ``text`` (UTF-8) to ``path`` atomically."""
     with atomic_write(path, "w") as f:
         f.write(text)
+
+
+def write_json_atomic(path: str | Path, value: Any, *, indent: int | None = 1) -> None:
+    """Write ``value`` as strict JSON (via :func:`plain_json`: NaN and infinities become null),
+    atomically; the text is made before the file is opened, so a value that cannot be written
+    leaves nothing behind."""
+    text = json.dumps(plain_json(value), indent=indent, allow_nan=False)
+    write_text_atomic(path, text)
 
 
 def plain_json(value: Any) -> Any:

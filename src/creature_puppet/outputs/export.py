@@ -3,7 +3,6 @@ report as JSON, and a side-by-side preview (performer | creature) as an animated
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
@@ -11,7 +10,7 @@ import numpy as np
 from ..core.character import Character
 from ..core.errors import InputError
 from ..core.motion import SkeletalAnimation, local_from_dofs
-from ..io.files import atomic_write
+from ..io.files import atomic_write, write_json_atomic
 from ..runtime.puppeteer import NON_CYCLIC, Performance, apply_root_motion
 
 
@@ -84,9 +83,8 @@ def performance_report(model, perf: Performance) -> dict:
 
 
 def write_report(path: str | Path, model, perf: Performance) -> None:
-    """Write :func:`performance_report` as JSON."""
-    with atomic_write(path) as f:
-        json.dump(performance_report(model, perf), f, indent=1)
+    """Write :func:`performance_report` as strict JSON (a NaN would be written as null)."""
+    write_json_atomic(path, performance_report(model, perf))
 
 
 def _preview_frames(model, perf: Performance, *, size_px=(720, 360), every: int = 1, first_frame: int = 0):
