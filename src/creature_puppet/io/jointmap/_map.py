@@ -240,7 +240,14 @@ def load_joint_map(path: str | os.PathLike) -> JointMap:
         raise InputError("a joint map file must end in .toml or .json", path)
     if not isinstance(data, dict):
         raise InputError("a joint map must be a table of performer joint = source joint name", path)
-    lines = {str(k): ln for k in data if (ln := _line_of_key(text, str(k))) is not None}
+    # line numbers of the performer keys only (one scan each: a file of many keys stays linear)
+    lines = {k: ln for k in PERFORMER_JOINTS if k in data and (ln := _line_of_key(text, k)) is not None}
+    for k in data:
+        if k not in _PERFORMER_SET and str(k) not in lines:
+            ln = _line_of_key(text, str(k))  # the first unknown key raises below: one more scan
+            if ln is not None:
+                lines[str(k)] = ln
+            break
     for k, v in data.items():
         if k not in _PERFORMER_SET:
             raise InputError(
