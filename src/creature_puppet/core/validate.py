@@ -209,6 +209,17 @@ def up_flag(text: str) -> str:
     return key
 
 
+def number_flag(lo: float, hi: float, *, lo_open: bool = False, what: str = "a number") -> Callable[[str], float]:
+    """An ``argparse`` type: a finite number in ``[lo, hi]`` (``(lo, hi]`` with ``lo_open``),
+    e.g. ``number_flag(0, 86400, lo_open=True, what="seconds")`` for a duration."""
+
+    def parse(text: str) -> float:
+        return _flag_number(text, what, lo, hi, lo_open)
+
+    parse.__name__ = what
+    return parse
+
+
 def int_flag(lo: int, hi: int) -> Callable[[str], int]:
     """An ``argparse`` type: a whole number in ``[lo, hi]``."""
 
