@@ -25,6 +25,9 @@ MAX_TEXT_BYTES = 256 * 2**20
 MAX_GLTF_BYTES = 512 * 2**20
 #: Most elements of one glTF accessor (a header that claims more is refused before decoding).
 MAX_ACCESSOR_COUNT = 2**24
+#: Most elements of a glTF accessor without a bufferView (zeros, or the base of a sparse
+#: accessor): no bytes of the file back its size.
+MAX_ZERO_ACCESSOR_COUNT = 2**20
 #: Most bytes one glTF accessor may decode to.
 MAX_ACCESSOR_BYTES = 256 * 2**20
 #: Longest clip or animation, seconds (an hour of motion).

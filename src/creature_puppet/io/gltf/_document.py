@@ -14,7 +14,7 @@ from urllib.parse import unquote, unquote_to_bytes
 import numpy as np
 
 from ...core.errors import InputError
-from ...core.validate import MAX_ACCESSOR_BYTES, MAX_ACCESSOR_COUNT, MAX_GLTF_BYTES
+from ...core.validate import MAX_ACCESSOR_BYTES, MAX_ACCESSOR_COUNT, MAX_GLTF_BYTES, MAX_ZERO_ACCESSOR_COUNT
 from ..boundary import decode_utf8, load_json, read_bytes
 
 _GLB_MAGIC = b"glTF"
@@ -291,6 +291,10 @@ class _Document:
         if count > MAX_ACCESSOR_COUNT or count * rows * cols * dtype.itemsize > MAX_ACCESSOR_BYTES:
             raise self.error(f"count {count} is more than this reader decodes ({MAX_ACCESSOR_COUNT} elements, "
                              f"{MAX_ACCESSOR_BYTES} bytes)", f"{where}.count")
+        if "bufferView" not in acc and count > MAX_ZERO_ACCESSOR_COUNT:
+            # no bytes in the file back it (all zeros, or a sparse base): the count alone must not allocate
+            raise self.error(f"count {count} without a bufferView; at most {MAX_ZERO_ACCESSOR_COUNT} elements are "
+                             "made up of zeros", f"{where}.count")
         if "bufferView" in acc:
             arr = self._elements(acc["bufferView"], acc.get("byteOffset", 0), dtype, count, rows, cols, where)
         else:
