@@ -19,6 +19,7 @@ from contextlib import redirect_stderr, redirect_stdout
 from pathlib import Path
 
 import numpy as np
+from hypothesis import HealthCheck, settings
 from hypothesis import strategies as st
 
 from creature_puppet.cli import main
@@ -43,6 +44,14 @@ _TOKEN = re.compile(rb"-?\d+(?:\.\d+)?(?:[eE][-+]?\d+)?|[A-Za-z_][A-Za-z_0-9]*|[
 def budget(n: int) -> int:
     """``n`` examples, times ``$HOSTILE_SCALE`` (default 1; e.g. 50 for a long run)."""
     return max(1, int(n * float(os.environ.get("HOSTILE_SCALE", "1"))))
+
+
+def hostile_settings(n: int) -> settings:
+    """Hypothesis settings of a hostile test: :func:`budget` (n) examples; no deadline unless
+    ``$HOSTILE_DEADLINE_S`` sets one (long runs: 10, to count hangs; unit runs stay untimed)."""
+    deadline = os.environ.get("HOSTILE_DEADLINE_S")
+    return settings(max_examples=budget(n), deadline=None if deadline is None else float(deadline) * 1000,
+                    suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 
 
 # ---------------------------------------------------------------- the contract

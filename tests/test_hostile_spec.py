@@ -9,17 +9,16 @@ import tomllib
 from pathlib import Path
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given
 from hypothesis import strategies as st
 
 from creature_puppet.assets import load_design_data
 from creature_puppet.config import load_spec, parse_spec
 from creature_puppet.core.errors import InputError
-from hostile_inputs import NASTY_VALUES, budget, mutated_bytes, mutated_json, run_cli
+from hostile_inputs import NASTY_VALUES, hostile_settings, mutated_bytes, mutated_json, run_cli
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
-SETTINGS = settings(max_examples=budget(30), deadline=None,
-                    suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
+SETTINGS = hostile_settings(30)
 MINI = """name = "mini"
 [character]
 file = "demo:creature"

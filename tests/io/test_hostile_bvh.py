@@ -7,15 +7,14 @@ import re
 from pathlib import Path
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given
 from hypothesis import strategies as st
 
-from hostile_inputs import FIXTURES, budget, bvh_seed, check_contract, mutated_bytes, run_cli
+from hostile_inputs import FIXTURES, bvh_seed, check_contract, hostile_settings, mutated_bytes, run_cli
 
 BANDAI_WALK = "human/bandai/dataset-1_walk_normal_001.bvh"
 CMU_WALK = "human/cmu/cmu_07_06_walk.bvh"
-SETTINGS = settings(max_examples=budget(30), deadline=None,
-                    suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
+SETTINGS = hostile_settings(30)
 
 
 @pytest.fixture(scope="module")

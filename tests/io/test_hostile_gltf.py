@@ -9,13 +9,13 @@ import os
 from pathlib import Path
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given
 from hypothesis import strategies as st
 
 from hostile_inputs import (
-    budget,
     check_contract,
     glb_parts,
+    hostile_settings,
     make_glb,
     mutated_bytes,
     mutated_json,
@@ -23,8 +23,7 @@ from hostile_inputs import (
     trim_glb,
 )
 
-SETTINGS = settings(max_examples=budget(25), deadline=None,
-                    suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
+SETTINGS = hostile_settings(25)
 
 
 @pytest.fixture(scope="module")

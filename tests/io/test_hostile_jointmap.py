@@ -9,14 +9,21 @@ import tomllib
 from pathlib import Path
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given
 from hypothesis import strategies as st
 
-from hostile_inputs import FIXTURES, budget, bvh_seed, check_contract, mutated_bytes, mutated_json, run_cli
+from hostile_inputs import (
+    FIXTURES,
+    bvh_seed,
+    check_contract,
+    hostile_settings,
+    mutated_bytes,
+    mutated_json,
+    run_cli,
+)
 
 CMU_WALK = "human/cmu/cmu_07_06_walk.bvh"
-SETTINGS = settings(max_examples=budget(20), deadline=None,
-                    suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
+SETTINGS = hostile_settings(20)
 
 
 @pytest.fixture(scope="module")

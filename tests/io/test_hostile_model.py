@@ -11,17 +11,16 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given
 from hypothesis import strategies as st
 
 from creature_puppet.demo import demo_performer_clip
 from creature_puppet.io.performer import write_performer
 from creature_puppet.model import save_model
 from creature_puppet.train import train
-from hostile_inputs import budget, check_contract, mutated_bytes, mutated_json, npy_bytes, run_cli
+from hostile_inputs import check_contract, hostile_settings, mutated_bytes, mutated_json, npy_bytes, run_cli
 
-SETTINGS = settings(max_examples=budget(20), deadline=None,
-                    suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
+SETTINGS = hostile_settings(20)
 #: A small demo spec (short clips, few samples) that trains in about a second.
 MINI_SPEC = """name = "mini"
 [character]

@@ -9,17 +9,24 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given
 from hypothesis import strategies as st
 
 from creature_puppet.io.bvh import bvh_to_performer, parse_bvh
 from creature_puppet.io.performer import write_performer
-from hostile_inputs import budget, bvh_seed, check_contract, kinect_seed, mutated_bytes, mutated_json, run_cli
+from hostile_inputs import (
+    bvh_seed,
+    check_contract,
+    hostile_settings,
+    kinect_seed,
+    mutated_bytes,
+    mutated_json,
+    run_cli,
+)
 
 BANDAI_WALK = "human/bandai/dataset-1_walk_normal_001.bvh"
 KINECT = "kinect/msrc12_P1_1_1_p06.csv"
-SETTINGS = settings(max_examples=budget(30), deadline=None,
-                    suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
+SETTINGS = hostile_settings(30)
 
 
 @pytest.fixture(scope="module")
