@@ -114,3 +114,13 @@ def test_non_utf8_spec_names_the_line(tmp_path: Path) -> None:
 def test_nasty_values_include_every_json_kind() -> None:
     kinds = {type(v) for v in NASTY_VALUES}
     assert {int, float, str, list, dict, type(None), bool} <= kinds
+
+
+def test_the_clips_of_a_spec_are_capped_in_total(monkeypatch) -> None:
+    """A spec naming clips that add up past MAX_SPEC_FRAMES is refused at the clip that passes it
+    (here the cap is lowered to 50 frames: two 1-second clips at 30 fps pass it)."""
+    import creature_puppet.io.assets as io_assets
+
+    monkeypatch.setattr(io_assets, "MAX_SPEC_FRAMES", 50)
+    with pytest.raises(InputError, match=r"s\.toml: cyclic\[0\]\.performer\[1\]: the spec's clips add up"):
+        load_design_data(parse_spec(tomllib.loads(MINI), "s.toml"))

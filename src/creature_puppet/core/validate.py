@@ -58,6 +58,10 @@ MAX_MODEL_JSON_BYTES = 64 * 2**20
 MAX_MODEL_NPZ_BYTES = 1024 * 2**20
 MAX_MODEL_ARRAYS = 100_000
 MAX_MODEL_ARRAY_BYTES = 768 * 2**20
+#: Longest procedural ``demo:`` clip, seconds (design clips last a few seconds).
+MAX_DEMO_SECONDS = 120.0
+#: Most performer frames (after resampling to the internal rate) all the clips of one spec load.
+MAX_SPEC_FRAMES = 600_000
 #: Smallest upright height of a performer, metres: below it the 15 joints are (nearly) one
 #: point and there is no body to puppet with.
 MIN_PERFORMER_HEIGHT_M = 0.05

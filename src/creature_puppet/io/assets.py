@@ -23,7 +23,7 @@ from ..core.character import Character
 from ..core.design import DesignData
 from ..core.errors import InputError
 from ..core.motion import DofTable, PerformerMotion
-from ..core.validate import MAX_DURATION_S
+from ..core.validate import MAX_DEMO_SECONDS, MAX_SPEC_FRAMES
 from .boundary import reader_boundary
 
 if TYPE_CHECKING:  # io imports core only; the spec is read by attribute
@@ -78,9 +78,9 @@ def resolve_in_root(name: str, data_root: str | Path | None, where: str) -> Path
     return root / p
 
 
-#: Largest values of the ``demo:`` parameters (``seconds`` also at most MAX_DURATION_S).
+#: Ranges of the ``demo:`` parameters.
 _DEMO_RANGES: dict[str, tuple[float, float]] = {
-    "seconds": (0.1, MAX_DURATION_S), "cadence": (0.1, 10.0), "seed": (0, 2**31 - 1), "height_m": (0.3, 5.0),
+    "seconds": (0.1, MAX_DEMO_SECONDS), "cadence": (0.1, 10.0), "seed": (0, 2**31 - 1), "height_m": (0.3, 5.0),
     "heading": (-1e3, 1e3),
 }
 
@@ -210,23 +210,23 @@ def _load_design_data(spec: PuppetSpec, data_root: str | Path | None, embedded: 
             translated_joints=sorted({int(j) for j in every.joints[every.is_translation]}),
         )
     range_dofs = np.concatenate([character.motion(n, table).dofs for n in names])
+    loaded = [0]  # performer frames so far: a spec listing a long clip many times is refused
+
+    def load(clip, where: str) -> PerformerMotion:
+        m = load_performer(clip.file, data_root, fps=fps, frames=clip.frames, where=where, embedded=embedded)
+        loaded[0] += m.n_frames
+        if loaded[0] > MAX_SPEC_FRAMES:
+            raise InputError(f"the spec's clips add up to more than {MAX_SPEC_FRAMES} frames at {fps:g} fps",
+                             spec.source or None, field=where)
+        return m
+
     cyclic = []
     for k, c in enumerate(spec.cyclic):
         motion = character.motion(c.animation, table)
         for q, clip in enumerate(c.performer):
-            perf = load_performer(clip.file, data_root, fps=fps, frames=clip.frames, where=f"cyclic[{k}].performer[{q}]",
-                                  embedded=embedded)
-            cyclic.append((c, motion, perf))
-    perf_range = tuple(
-        load_performer(c.file, data_root, fps=fps, frames=c.frames, where=f"range_of_motion.performer[{k}]",
-                       embedded=embedded)
-        for k, c in enumerate(spec.performer_range)
-    )
-    non_cyclic = tuple(
-        load_performer(c.file, data_root, fps=fps, frames=c.frames, where=f"non_cyclic.performer[{k}]",
-                       embedded=embedded)
-        for k, c in enumerate(spec.non_cyclic)
-    )
+            cyclic.append((c, motion, load(clip, f"cyclic[{k}].performer[{q}]")))
+    perf_range = tuple(load(c, f"range_of_motion.performer[{k}]") for k, c in enumerate(spec.performer_range))
+    non_cyclic = tuple(load(c, f"non_cyclic.performer[{k}]") for k, c in enumerate(spec.non_cyclic))
     if not perf_range:
         # lacking a range-of-motion recording, the pool of non-cyclic clips stands in (SPEC)
         perf_range = non_cyclic
