@@ -118,9 +118,10 @@ def test_nasty_values_include_every_json_kind() -> None:
 
 def test_the_clips_of_a_spec_are_capped_in_total(monkeypatch) -> None:
     """A spec naming clips that add up past MAX_SPEC_FRAMES is refused at the clip that passes it
-    (here the cap is lowered to 50 frames: two 1-second clips at 30 fps pass it)."""
+    (here the cap is lowered to 50 frames: the 30 + 20 frames of the cyclic clips reach it, the
+    range-of-motion clip passes it)."""
     import creature_puppet.io.assets as io_assets
 
     monkeypatch.setattr(io_assets, "MAX_SPEC_FRAMES", 50)
-    with pytest.raises(InputError, match=r"s\.toml: cyclic\[0\]\.performer\[1\]: the spec's clips add up"):
+    with pytest.raises(InputError, match=r"s\.toml: range_of_motion\.performer\[0\]: the spec's clips add up"):
         load_design_data(parse_spec(tomllib.loads(MINI), "s.toml"))
