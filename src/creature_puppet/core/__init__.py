@@ -1,5 +1,6 @@
 """Core data model: conventions, quaternions, skeletons and FK, motions, characters, and the
-loaded design data of a spec (numpy only)."""
+loaded design data of a spec (numpy only); :mod:`~creature_puppet.core.validate` holds the caps
+on input and the checks and flag types that enforce them."""
 
 from . import quat
 from .character import Character, SkinnedMesh

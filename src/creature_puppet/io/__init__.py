@@ -13,7 +13,10 @@ What lives here:
 * :mod:`~creature_puppet.io.assets` — what a puppet spec names, loaded from the data root
   (``load_design_data``, ``resolve``, ``default_data_root``); ``demo:`` names need an
   embedded-asset provider, which :mod:`creature_puppet.assets` passes.
-* :mod:`~creature_puppet.io.files` — atomic writes and ``plain_json``.
+* :mod:`~creature_puppet.io.files` — atomic writes, ``write_json_atomic`` and ``plain_json``.
+* :mod:`~creature_puppet.io.boundary` — reading untrusted files: size-capped reads of regular
+  files, strict UTF-8, JSON with a depth cap, and ``reader_boundary``, the net every reader's
+  entry point runs in (the caps: :mod:`creature_puppet.core.validate`, docs/limits.md).
 
 Imports: :mod:`creature_puppet.core`, numpy, the standard library, pygltflib (only when
 writing glTF) and the package version; the spec types of :mod:`creature_puppet.config` for
