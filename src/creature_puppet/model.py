@@ -13,6 +13,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+import numpy as np
+
 from . import __version__
 from .config import Parameters, parse_parameters
 from .core.character import Character
@@ -101,7 +103,32 @@ def load_model(path: str | Path) -> PuppetModel:
     meta, arrays = archive.read_archive(path)
     src = str(path)
     with reader_boundary(src, "model"):
-        return _load_model(meta, arrays, src)
+        model = _load_model(meta, arrays, src)
+        _check_consistent(model, src)
+        return model
+
+
+def _check_consistent(model: PuppetModel, src: str) -> None:
+    """The parts of a loaded model fit each other (what the runtime indexes with), so a tampered
+    model is refused on loading rather than failing in the middle of a run."""
+    n_joints, table = model.character.skeleton.n_joints, model.table
+    if table.n_dofs and (table.joints.min() < 0 or table.joints.max() >= n_joints):
+        raise InputError(f"DOF joints must lie in 0..{n_joints - 1} (the skeleton's joints)", src, field="dofs/joints")
+    if table.n_dofs and (table.components.min() < 0 or table.components.max() > 2):
+        raise InputError("DOF components must lie in 0..2", src, field="dofs/components")
+    m = model.mapping
+    if isinstance(m, PoseMapping):
+        from .features.pose import PoseFeatureSpec
+
+        n_features = PoseFeatureSpec().n_features
+        if m.A.shape != (table.n_dofs, n_features):
+            raise InputError(f"A has shape {m.A.shape}, expected ({table.n_dofs}, {n_features})", src, field="mapping/A")
+        for key in ("b", "lower", "upper"):
+            if np.shape(getattr(m, key)) != (table.n_dofs,):
+                raise InputError(f"has shape {np.shape(getattr(m, key))}, expected ({table.n_dofs},)", src,
+                                 field=f"mapping/{key}")
+        if m.A.nnz and (m.A.indices.min() < 0 or m.A.indices.max() >= n_features):
+            raise InputError(f"feature columns must lie in 0..{n_features - 1}", src, field="mapping/A_indices")
 
 
 def _load_model(meta: dict, arrays: dict, src: str) -> PuppetModel:

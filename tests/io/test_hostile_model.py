@@ -190,3 +190,30 @@ def test_bad_height_exits_2_before_running(value, model, tmp_path: Path) -> None
     out = tmp_path / "x.glb"
     code, _, err = run_cli(["run", model["path"], model["clip"], "-o", out, "--height", value])
     assert code == 2 and "argument --height" in err and not out.exists()
+
+
+def _npy(a: np.ndarray) -> bytes:
+    buf = io.BytesIO()
+    np.save(buf, a)
+    return buf.getvalue()
+
+
+@pytest.mark.parametrize(
+    "member, change, place",
+    [
+        ("dofs/joints.npy", lambda a: np.where(np.arange(a.size) == 0, 10**6, a), "dofs/joints"),
+        ("dofs/components.npy", lambda a: np.where(np.arange(a.size) == 0, 10**6, a), "dofs/components"),
+        ("mapping/A_indices.npy", lambda a: np.where(np.arange(a.size) == 0, 10**6, a).astype(a.dtype),
+         "mapping/A_indices"),
+        ("mapping/b.npy", lambda a: a[:-1], "mapping/b"),
+    ],
+)
+def test_parts_that_do_not_fit_each_other_are_refused_on_loading(member, change, place, model, tmp_path) -> None:
+    """Arrays that load but do not fit the rest of the model (found by a sweep over every member:
+    shorter, zeroed and out-of-range copies) are refused by `info`, before any run."""
+    members = dict(model["members"])
+    members[member] = _npy(change(np.load(io.BytesIO(members[member]))))
+    bad = tmp_path / "bad.puppet"
+    bad.write_bytes(pack(json.dumps(model["meta"]).encode(), members))
+    code, _, err = run_cli(["info", bad])
+    assert code == 2 and err.count("\n") == 1 and f"{bad}: {place}" in err, err
