@@ -10,11 +10,14 @@ exception, a traceback) fails.
 
 from __future__ import annotations
 
+import copy
 import io
 import json
 import os
 import re
 import struct
+import sys
+import warnings
 from contextlib import redirect_stderr, redirect_stdout
 from pathlib import Path
 
@@ -56,9 +59,14 @@ def hostile_settings(n: int) -> settings:
 
 # ---------------------------------------------------------------- the contract
 def run_cli(argv: list) -> tuple[int, str, str]:
-    """``main(argv)`` in this process: (exit status, stdout, stderr)."""
+    """``main(argv)`` in this process: (exit status, stdout, stderr); warnings are printed on
+    stderr, as for a user."""
     out, err = io.StringIO(), io.StringIO()
-    with redirect_stdout(out), redirect_stderr(err):
+    with redirect_stdout(out), redirect_stderr(err), warnings.catch_warnings():
+        # a warning prints on stderr for a user; pytest would record it instead
+        warnings.simplefilter("default")
+        warnings.showwarning = lambda m, c, f, n, file=None, line=None: sys.stderr.write(
+            warnings.formatwarning(m, c, f, n, line))
         try:
             code = main([str(a) for a in argv])
         except SystemExit as e:  # argparse
@@ -245,7 +253,7 @@ def mutated_json(draw, doc, max_ops: int = 3):
         elif op == "scale" and isinstance(parent[key], (int, float)) and not isinstance(parent[key], bool):
             parent[key] = parent[key] * draw(st.sampled_from((1e9, 1e300, -1.0, 0.0, 1e-300, 2**31)))
         else:
-            parent[key] = draw(st.sampled_from(NASTY_VALUES))
+            parent[key] = copy.deepcopy(draw(st.sampled_from(NASTY_VALUES)))  # never a shared (cyclic) list
     return doc
 
 

@@ -14,6 +14,7 @@ import os
 import re
 import stat
 import struct
+import warnings
 import zlib
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -118,7 +119,10 @@ def reader_boundary(path: str | Path, what: str = "file") -> Iterator[None]:
     :class:`InputError` naming ``path``: InputErrors pass through (the file named if they
     lack one), the errors of :data:`_CAUGHT` become ``malformed WHAT: ...``."""
     try:
-        yield
+        # the checks name what is not finite; numpy's warnings on the way would add stray lines
+        with np.errstate(all="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            yield
     except InputError as err:
         if err.path is None:
             raise InputError(err.message, path, line=err.line, field=err.field) from None
