@@ -221,6 +221,8 @@ def _parameters(table: dict, path: Path, where: str = "parameters.") -> Paramete
             continue
         v = table[f.name]
         key = f"{where}{f.name}"
+        if v is None and f.default is None:  # an optional parameter a model stores as null
+            continue
         if f.name == "weights":
             if not isinstance(v, dict):
                 raise InputError("must be a table {mm, ao, sd, st}", path, field=key)
