@@ -12,10 +12,10 @@ import pytest
 
 from creature_puppet.assets import load_design_data
 from creature_puppet.classify.training import design_classifier
-from creature_puppet.config import load_spec
 from creature_puppet.graph import build_motion_graph
 from creature_puppet.io.bvh import read_bvh
 from creature_puppet.io.performer import read_performer
+from creature_puppet.io.spec import load_spec
 from creature_puppet.mapping.design import design_pose_mapping
 from creature_puppet.model import save_model
 from creature_puppet.runtime import Puppeteer

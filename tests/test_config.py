@@ -2,8 +2,9 @@
 
 import pytest
 
-from creature_puppet.config import load_spec, parse_spec
+from creature_puppet.config import parse_spec
 from creature_puppet.core import InputError
+from creature_puppet.io.spec import load_spec
 
 GOOD = {
     "character": {"file": "demo:creature"},

@@ -25,7 +25,7 @@ def test_every_parameter_is_documented_with_its_default():
 def test_init_doc_tables_are_what_tag_agreement_gives(data_root):
     """docs/init.md: each creature's leave-one-out table and its summary row, as measured now."""
     from creature_puppet.assets import load_character
-    from creature_puppet.config import load_spec
+    from creature_puppet.io.spec import load_spec
     from creature_puppet.mapping.tag_agreement import format_tag_agreement, tag_agreement
 
     text = (DOC.parent / "init.md").read_text()

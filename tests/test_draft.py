@@ -11,9 +11,10 @@ import numpy as np
 import pytest
 
 from creature_puppet.cli import main
-from creature_puppet.config import load_spec, parse_spec
+from creature_puppet.config import parse_spec
 from creature_puppet.draft import animation_facts, draft_spec
 from creature_puppet.evaluation.performances import DEFAULT_CLIPS, parse_clip
+from creature_puppet.io.spec import load_spec
 from creature_puppet.mapping.tags import suggest_skeleton_tags
 from creature_puppet.model import load_model
 

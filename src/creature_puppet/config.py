@@ -29,21 +29,21 @@ parameters of the design phase. Example (``examples/fox.toml``)::
     [parameters]
     fps = 30.0
 
-File paths are relative to the data root (``--data-root``, default ``../shared/data``) unless
-absolute; ``demo:NAME`` names the embedded procedural assets (``demo:creature``,
+File paths are relative to the data root (``--data-root``, default ``../shared/data``) and
+stay inside it (absolute paths and ``..`` escapes are refused); ``demo:NAME`` names the embedded procedural assets (``demo:creature``,
 ``demo:walk``, ``demo:run``, ...).
 """
 
 from __future__ import annotations
 
 import fnmatch
-import tomllib
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
 from .core.conventions import DEFAULT_FPS, PERFORMER_JOINTS
 from .core.errors import InputError
+from .core.validate import MAX_FRAMES, MAX_INTERNAL_FPS, MIN_FPS, finite_number, whole_number
 
 #: The 55 Unity HumanBodyBones names a [vmc] table may map to (Unity's enum, LastBone excluded).
 HUMAN_BODY_BONES: tuple[str, ...] = (
@@ -259,8 +259,9 @@ def _clip(value: Any, path: Path, key: str) -> ClipRef:
     frames = None
     if "frames" in value:
         fr = value["frames"]
-        if not (isinstance(fr, list) and len(fr) == 2 and all(isinstance(x, int) for x in fr) and 0 <= fr[0] < fr[1]):
-            raise InputError("must be [start, stop] with 0 <= start < stop", path, field=key + ".frames")
+        if not (isinstance(fr, list) and len(fr) == 2 and all(isinstance(x, int) and not isinstance(x, bool) for x in fr)
+                and 0 <= fr[0] < fr[1] <= MAX_FRAMES):
+            raise InputError(f"must be [start, stop] with 0 <= start < stop <= {MAX_FRAMES}", path, field=key + ".frames")
         frames = (fr[0], fr[1])
     return ClipRef(file, frames)
 
@@ -284,22 +285,46 @@ def _check_unknown(table: dict, allowed: set[str], path: Path, where: str) -> No
         raise InputError(f"unknown key (known: {', '.join(sorted(allowed))})", path, field=f"{where}{unknown[0]}")
 
 
-def _parameters(table: dict, path: Path) -> Parameters:
+#: Accepted ranges of the numeric parameters (docs/limits.md): ``(low, high)``, both included.
+_PARAMETER_RANGES: dict[str, tuple[float, float]] = {
+    "fps": (MIN_FPS, MAX_INTERNAL_FPS),
+    "unit_frames": (2, 1000),
+    "phase_samples": (2, 4096),
+    "max_candidates": (2, 1000),
+    "epsilon": (0.0, 100.0),
+    "alpha_mean": (0.0, 1e6),
+    "alpha_minmax": (0.0, 1e6),
+    "alpha_cyclic": (0.0, 1e6),
+    "performer_range_percentile": (0.0, 49.0),
+}
+
+
+def parse_parameters(table: dict, path: str | Path, where: str = "parameters.") -> Parameters:
+    """A ``[parameters]`` table (or the parameters stored in a model) checked into
+    :class:`Parameters`: known keys, types and the ranges of ``_PARAMETER_RANGES``."""
+    return _parameters(table, Path(path), where)
+
+
+def _parameters(table: dict, path: Path, where: str = "parameters.") -> Parameters:
+    if not isinstance(table, dict):
+        raise InputError("must be a table", path, field=where.rstrip("."))
     allowed = {f.name for f in fields(Parameters)}
-    _check_unknown(table, allowed, path, "parameters.")
+    _check_unknown(table, allowed, path, where)
     kwargs: dict[str, Any] = {}
     for f in fields(Parameters):
         if f.name not in table:
             continue
         v = table[f.name]
-        key = f"parameters.{f.name}"
+        key = f"{where}{f.name}"
+        if v is None and f.default is None:  # an optional parameter a model stores as null
+            continue
         if f.name == "weights":
             if not isinstance(v, dict):
                 raise InputError("must be a table {mm, ao, sd, st, kp, hf}", path, field=key)
             _check_unknown(v, {f.name for f in fields(MappingWeights)}, path, key + ".")
             for k, w in v.items():
-                if not isinstance(w, (int, float)) or w < 0:
-                    raise InputError("must be a non-negative number", path, field=f"{key}.{k}")
+                if not isinstance(w, (int, float)) or isinstance(w, bool) or not 0 <= w <= 1e6:
+                    raise InputError("must be a non-negative number (at most 1e6)", path, field=f"{key}.{k}")
             kwargs["weights"] = MappingWeights(**{k: float(w) for k, w in v.items()})
         elif f.name == "line_fit":
             if v not in ("minmax", "pairs"):
@@ -316,7 +341,8 @@ def _parameters(table: dict, path: Path) -> Parameters:
         elif f.name in ("unit_frames", "phase_samples", "max_candidates"):
             if not isinstance(v, int) or isinstance(v, bool) or v < 2:
                 raise InputError("must be an integer >= 2", path, field=key)
-            kwargs[f.name] = v
+            lo, hi = _PARAMETER_RANGES[f.name]
+            kwargs[f.name] = whole_number(v, path, key, lo=int(lo), hi=int(hi))
         elif f.name in ("recognition_hop", "smoothing_min_dwell"):
             if not isinstance(v, int) or isinstance(v, bool) or v < 1:
                 raise InputError("must be an integer >= 1", path, field=key)
@@ -338,9 +364,10 @@ def _parameters(table: dict, path: Path) -> Parameters:
         else:
             if not isinstance(v, (int, float)) or isinstance(v, bool) or v < 0:
                 raise InputError("must be a non-negative number", path, field=key)
-            kwargs[f.name] = float(v)
-    if kwargs.get("fps", 1.0) <= 0:
-        raise InputError("must be positive", path, field="parameters.fps")
+            if f.name == "fps" and v <= 0:
+                raise InputError("must be positive", path, field=key)
+            lo, hi = _PARAMETER_RANGES.get(f.name, (0.0, 1e6))
+            kwargs[f.name] = finite_number(v, path, key, lo=lo, hi=hi)
     return Parameters(**kwargs)
 
 
@@ -472,6 +499,7 @@ def parse_spec(doc: dict, path: str | Path = "<spec>") -> PuppetSpec:
     margin = rom.get("margin", 0.1)
     if not isinstance(margin, (int, float)) or margin < 0:
         raise InputError("must be a non-negative number", path, field="range_of_motion.margin")
+    margin = finite_number(margin, path, "range_of_motion.margin", lo=0.0, hi=10.0)
     non_cyclic_doc = doc.get("non_cyclic", {})
     if not isinstance(non_cyclic_doc, dict):
         raise InputError("must be a table", path, field="non_cyclic")
@@ -512,15 +540,3 @@ def _vmc(table: Any, path: Path) -> dict[str, str]:
             raise InputError(f"{human!r} is already mapped from {seen[human]!r}", path, field=f"vmc.bones.{joint}")
         seen[human] = joint
     return dict(bones)
-
-
-def load_spec(path: str | Path) -> PuppetSpec:
-    """Read and validate a puppet spec TOML file."""
-    path = Path(path)
-    if not path.is_file():
-        raise InputError("no such file", path)
-    try:
-        doc = tomllib.loads(path.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as e:
-        raise InputError(f"not valid TOML: {e}", path) from None
-    return parse_spec(doc, path)

@@ -18,11 +18,12 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from . import __version__
-from .config import MappingWeights, Parameters
+from .config import Parameters, parse_parameters
 from .core.character import Character
 from .core.errors import InputError
 from .core.motion import DofTable
 from .io import archive
+from .io.boundary import reader_boundary
 from .mapping.feature_mapping import PoseMapping
 from .mapping.svr import SvrPoseMapping
 
@@ -134,10 +135,9 @@ def _parameters_to_dict(p: Parameters) -> dict:
     return dataclasses.asdict(p)
 
 
-def _parameters_from_dict(d: dict) -> Parameters:
-    d = dict(d)
-    d["weights"] = MappingWeights(**d.get("weights", {}))
-    return Parameters(**d)
+def _parameters_from_dict(d: dict, source: str = "model") -> Parameters:
+    # checked as a spec's [parameters] table is (types and ranges)
+    return parse_parameters(d, source, "parameters.")
 
 
 def save_model(path: str | Path, model: PuppetModel) -> None:
@@ -172,10 +172,41 @@ def save_model(path: str | Path, model: PuppetModel) -> None:
 
 
 def load_model(path: str | Path) -> PuppetModel:
-    """Read a ``.puppet`` file; InputError naming the file and what is wrong (one of an older
-    format version included: retrain it)."""
+    """Read a ``.puppet`` file; InputError naming the file and what is wrong (an older format
+    version included: retrain it; a damaged or tampered part of the file too: the reader
+    boundary names the file)."""
     meta, arrays = archive.read_archive(path)
     src = str(path)
+    with reader_boundary(src, "model"):
+        model = _load_model(meta, arrays, src)
+        _check_consistent(model, src)
+        return model
+
+
+def _check_consistent(model: PuppetModel, src: str) -> None:
+    """The parts of a loaded model fit each other (what the runtime indexes with), so a tampered
+    model is refused on loading rather than failing in the middle of a run."""
+    n_joints, table = model.character.skeleton.n_joints, model.table
+    if table.n_dofs and (table.joints.min() < 0 or table.joints.max() >= n_joints):
+        raise InputError(f"DOF joints must lie in 0..{n_joints - 1} (the skeleton's joints)", src, field="dofs/joints")
+    if table.n_dofs and (table.components.min() < 0 or table.components.max() > 2):
+        raise InputError("DOF components must lie in 0..2", src, field="dofs/components")
+    m = model.mapping
+    if isinstance(m, PoseMapping):
+        from .features.pose import PoseFeatureSpec
+
+        n_features = PoseFeatureSpec().n_features
+        if m.A.shape != (table.n_dofs, n_features):
+            raise InputError(f"A has shape {m.A.shape}, expected ({table.n_dofs}, {n_features})", src, field="mapping/A")
+        for key in ("b", "lower", "upper"):
+            if np.shape(getattr(m, key)) != (table.n_dofs,):
+                raise InputError(f"has shape {np.shape(getattr(m, key))}, expected ({table.n_dofs},)", src,
+                                 field=f"mapping/{key}")
+        if m.A.nnz and (m.A.indices.min() < 0 or m.A.indices.max() >= n_features):
+            raise InputError(f"feature columns must lie in 0..{n_features - 1}", src, field="mapping/A_indices")
+
+
+def _load_model(meta: dict, arrays: dict, src: str) -> PuppetModel:
     try:
         character = archive.character_from_arrays(meta["character"], arrays, src)
         table = archive.dof_table_from_arrays(meta["dofs"], arrays, src)
@@ -200,7 +231,7 @@ def load_model(path: str | Path) -> PuppetModel:
             character=character,
             table=table,
             mapping=mapping,
-            parameters=_parameters_from_dict(meta["parameters"]),
+            parameters=_parameters_from_dict(meta["parameters"], src),
             cyclic=dict(meta["cyclic"]),
             facts=ModelFacts.from_arrays(meta["facts"], arrays, src),
             spec_text=meta.get("spec_text", ""),

@@ -9,9 +9,9 @@ from pathlib import Path
 import numpy as np
 
 from .assets import load_design_data
-from .config import load_spec
 from .core.character import Character
 from .io.files import plain_json
+from .io.spec import load_spec
 from .mapping.design import design_pose_mapping
 from .mapping.quality import mapping_quality
 from .model import ModelFacts, PuppetModel

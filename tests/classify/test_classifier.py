@@ -22,9 +22,9 @@ from creature_puppet.classify import (
     unit_features,
     window_features,
 )
-from creature_puppet.config import load_spec
 from creature_puppet.evaluation.classification import evaluate_classifier, leave_one_clip_out
 from creature_puppet.io.archive import read_archive, write_archive
+from creature_puppet.io.spec import load_spec
 
 try:
     from creature_puppet.demo import DEMO_SPEC

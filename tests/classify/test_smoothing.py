@@ -107,8 +107,9 @@ def test_reliability_plot_is_written(tmp_path):
 
 def test_spec_parameters_give_the_smoothing(tmp_path):
     from creature_puppet.classify.smoothing import smoothing_config
-    from creature_puppet.config import Parameters, load_spec
+    from creature_puppet.config import Parameters
     from creature_puppet.core.errors import InputError
+    from creature_puppet.io.spec import load_spec
 
     assert smoothing_config(Parameters()) == SmoothingConfig()
     text = (Path(__file__).resolve().parents[2] / "examples" / "fox.toml").read_text()

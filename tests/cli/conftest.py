@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from creature_puppet.config import load_spec
+from creature_puppet.io.spec import load_spec
 
 FOX_SPEC = Path(__file__).resolve().parents[2] / "examples" / "fox.toml"
 

@@ -5,7 +5,6 @@ from pathlib import Path
 
 import pytest
 
-from creature_puppet.config import load_spec
 from creature_puppet.evaluation.data import (
     DEFAULT_TRUTH,
     GESTURE_LABELS,
@@ -16,6 +15,7 @@ from creature_puppet.evaluation.data import (
     spec_clip_files,
 )
 from creature_puppet.evaluation.folds import subject_folds
+from creature_puppet.io.spec import load_spec
 from creature_puppet.runtime import NON_CYCLIC
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"

@@ -5,12 +5,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from creature_puppet.config import load_spec
 from creature_puppet.core.motion import PerformerMotion, heading_from_positions
 from creature_puppet.demo import demo_performer_clip
 from creature_puppet.evaluation import join_clips, load_clip, parse_clip
 from creature_puppet.evaluation.data import spec_clip_files
 from creature_puppet.evaluation.performances import DEFAULT_CLIPS
+from creature_puppet.io.spec import load_spec
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 

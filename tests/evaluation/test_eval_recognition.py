@@ -8,7 +8,6 @@ import pytest
 
 from creature_puppet.classify import NON_CYCLIC, design_classifier
 from creature_puppet.classify.smoothing import SmoothingConfig
-from creature_puppet.config import load_spec
 from creature_puppet.core.conventions import PERFORMER_INDEX
 from creature_puppet.evaluation import DEFAULT_CLIPS, load_clip
 from creature_puppet.evaluation.data import heldout_clips
@@ -20,6 +19,7 @@ from creature_puppet.evaluation.recognition import (
 )
 from creature_puppet.io.assets import load_design_data
 from creature_puppet.io.performer import read_performer
+from creature_puppet.io.spec import load_spec
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 ARMS = [PERFORMER_INDEX[m] for m in ("l_elbow", "l_hand", "r_elbow", "r_hand")]

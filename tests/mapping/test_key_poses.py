@@ -7,14 +7,15 @@ import numpy as np
 import pytest
 
 from creature_puppet.assets import load_design_data
-from creature_puppet.config import load_spec, parse_spec
+from creature_puppet.config import parse_spec
 from creature_puppet.core import InputError
 from creature_puppet.core.conventions import LIMB_SEGMENTS, PERFORMER_INDEX
 from creature_puppet.core.key_poses import aim_pose, bone_child
 from creature_puppet.core.motion import heading_from_positions, local_from_dofs
-from creature_puppet.evaluation.metrics import limb_cosines
 from creature_puppet.evaluation.context import HUMANOID_JOINT_MAPS
+from creature_puppet.evaluation.metrics import limb_cosines
 from creature_puppet.io.performer import read_performer
+from creature_puppet.io.spec import load_spec
 from creature_puppet.mapping.design import (
     build_mapping_inputs,
     design_pose_mapping,

@@ -10,10 +10,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from creature_puppet.config import HUMAN_BODY_BONES, load_spec
+from creature_puppet.config import HUMAN_BODY_BONES
 from creature_puppet.core import quat
 from creature_puppet.core.skeleton import forward_kinematics
 from creature_puppet.io.sources import FileSource
+from creature_puppet.io.spec import load_spec
 from creature_puppet.outputs.osc import HUMANOID_PARENT, VmcSink, from_unity, to_unity
 from creature_puppet.runtime import Puppeteer
 from creature_puppet.runtime.live import LiveLoop

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from .options import add_data_root
+from .options import add_data_root, int_flag
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
@@ -30,7 +30,7 @@ def register(sub) -> None:
     )
     p.add_argument("--spec", default=str(DEFAULT_SPEC), help=f"puppet spec (default {DEFAULT_SPEC})")
     p.add_argument("--input", default=DEFAULT_INPUT, help=f"performance, relative to the data root (default {DEFAULT_INPUT})")
-    p.add_argument("--repeat", type=int, default=5, help="runs of the performance (default 5)")
+    p.add_argument("--repeat", type=int_flag(1, 1000), default=5, help="runs of the performance (default 5)")
     p.add_argument("--json", action="store_true", help="print JSON")
     add_data_root(p)
     p.set_defaults(func=cmd_bench)

@@ -6,12 +6,12 @@ import argparse
 import sys
 from pathlib import Path
 
-from .options import add_data_root
+from .options import add_data_root, int_flag
 
 
 def cmd_suggest_tags(args: argparse.Namespace) -> int:
     from ..assets import load_character
-    from ..config import load_spec
+    from ..io.spec import load_spec
     from ..mapping.tags import format_tags, suggest_skeleton_tags
 
     spec = load_spec(args.spec)
@@ -69,7 +69,7 @@ def register(sub) -> None:
     )
     p.add_argument("spec", help="puppet spec (TOML)")
     p.add_argument("-o", "--output", metavar="FILE", help="write the table to FILE instead of printing it")
-    p.add_argument("--markers", type=int, default=2, help="at most this many markers per group (default 2)")
+    p.add_argument("--markers", type=int_flag(1, 15), default=2, help="at most this many markers per group (default 2)")
     add_data_root(p)
     p.set_defaults(func=cmd_suggest_tags)
 
@@ -94,5 +94,5 @@ def register(sub) -> None:
     )
     p.add_argument("model", help="a .puppet model file")
     p.add_argument("--dof", metavar="GLOB", help="only DOFs whose name matches GLOB (e.g. 'b_Head*')")
-    p.add_argument("--top", type=int, default=3, help="features shown per DOF (default 3)")
+    p.add_argument("--top", type=int_flag(1, 1000), default=3, help="features shown per DOF (default 3)")
     p.set_defaults(func=cmd_explain_mapping)

@@ -7,7 +7,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from .options import add_data_root
+from .options import add_data_root, int_flag
 
 
 def _protocols(args: argparse.Namespace) -> tuple[tuple[str, ...], list[str] | None]:
@@ -31,13 +31,13 @@ def cmd_classify_eval(args: argparse.Namespace) -> int:
     import json
 
     from ..assets import load_design_data
-    from ..config import load_spec
     from ..core.errors import InputError
     from ..evaluation.classification import evaluate_classifier, leave_clips_out, leave_one_subject_out
     from ..evaluation.classify_report import format_fold_protocol, format_spec_protocol
     from ..evaluation.data import heldout_clips
     from ..io.assets import default_data_root
     from ..io.files import plain_json
+    from ..io.spec import load_spec
 
     data_root = Path(args.data_root) if args.data_root else default_data_root()
     if not (data_root / "MANIFEST.json").is_file():
@@ -105,12 +105,12 @@ def register(sub) -> None:
     p.add_argument("spec", help="puppet spec (TOML)")
     p.add_argument("--protocol", choices=("spec", "clips", "loso", "all"), default="all",
                    help="evaluation protocol (default all)")
-    p.add_argument("--folds", type=int, metavar="K",
+    p.add_argument("--folds", type=int_flag(0, 10_000), metavar="K",
                    help="clips: number of folds (default 10, creature_puppet.evaluation.folds.CLIP_FOLDS); "
                    "0: one fold per clip (leave one clip out, one fit per clip)")
     p.add_argument("--groups", metavar="G1,G2", help="clips or loso: test only these folds (e.g. clips-1,clips-2 "
                    "or cmu-subject-5,cmu-subject-7; default every fold)")
-    p.add_argument("--window-stride", type=int, metavar="N",
+    p.add_argument("--window-stride", type=int_flag(1, 1_000_000), metavar="N",
                    help="clips and loso: training windows of the clips other than the spec's, one every N frames "
                    "(default 10, creature_puppet.evaluation.classification.LOSO_WINDOW_STRIDE); larger is faster")
     p.add_argument("--json", action="store_true", help="print JSON (with every clip's unit labels)")

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from .options import add_performer_options
+from .options import add_performer_options, fps_flag
 
 
 def cmd_info(args: argparse.Namespace) -> int:
@@ -116,7 +116,7 @@ def register(sub) -> None:
     )
     p.add_argument("input", metavar="IN")
     p.add_argument("output", metavar="OUT")
-    p.add_argument("--fps", type=float, help="resample to this rate (glTF: sampling rate, default 30)")
+    p.add_argument("--fps", type=fps_flag(), help="resample to this rate (glTF: sampling rate, default 30)")
     p.add_argument("--animation", metavar="NAME", help="glTF input: the animation to convert (default: the first)")
     add_performer_options(p)
     p.set_defaults(func=cmd_convert)
@@ -129,6 +129,6 @@ def register(sub) -> None:
     )
     p.add_argument("file", help="a performer clip: .bvh, .json or .csv")
     p.add_argument("-o", "--output", metavar="OUT.npz", help="output file (default: FILE.features.npz)")
-    p.add_argument("--fps", type=float, default=30.0, help="internal rate to resample to (default 30)")
+    p.add_argument("--fps", type=fps_flag(), default=30.0, help="internal rate to resample to (default 30)")
     add_performer_options(p)
     p.set_defaults(func=cmd_features)

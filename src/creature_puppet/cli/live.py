@@ -8,7 +8,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from .options import add_performer_options
+from .options import add_performer_options, fps_flag, height_flag, number_flag, output_flag
 
 
 def _input_error(message: str, path=None):
@@ -223,17 +223,18 @@ def register(sub) -> None:
                    help="send the /creature/* OSC stream there (repeatable)")
     p.add_argument("--vmc", action="append", metavar="HOST[:PORT]",
                    help="send the VMC protocol there (default port 39539; needs the spec's [vmc] bone map; repeatable)")
-    p.add_argument("--record", metavar="OUT.glb", help="write the session as the creature's animation on stop")
-    p.add_argument("--bvh", metavar="OUT.bvh", help="write the session's animation as BVH on stop")
+    p.add_argument("--record", type=output_flag(".glb"), metavar="OUT.glb", help="write the session as the creature's animation on stop")
+    p.add_argument("--bvh", type=output_flag(".bvh"), metavar="OUT.bvh", help="write the session's animation as BVH on stop")
     p.add_argument("--stats", metavar="FILE.json", help="write counts, latency summaries and raw per-tick samples")
-    p.add_argument("--duration", type=float, metavar="S", help="stop after S seconds (wall time)")
-    p.add_argument("--height", type=float, metavar="M", help="the performer's upright head height over the feet "
+    p.add_argument("--duration", type=number_flag(0, 86400, lo_open=True, what="seconds"), metavar="S",
+                   help="stop after S seconds (wall time)")
+    p.add_argument("--height", type=height_flag(), metavar="M", help="the performer's upright head height over the feet "
                    "(default: a file source's own; otherwise from the first frames' leg length)")
     g = p.add_argument_group("jitter filter (One Euro; defaults: the spec's [parameters] filter_*, else measured)")
     g.add_argument("--no-filter", action="store_true", help="feed the frames unfiltered")
-    g.add_argument("--min-cutoff", type=float, metavar="HZ", help=f"cutoff of a still joint (default {DEFAULT_MIN_CUTOFF_HZ:g})")
-    g.add_argument("--beta", type=float, metavar="B", help=f"cutoff increase per m/s of speed (default {DEFAULT_BETA:g})")
-    g.add_argument("--d-cutoff", type=float, metavar="HZ", help=f"cutoff of the speed estimate (default {DEFAULT_D_CUTOFF_HZ:g})")
+    g.add_argument("--min-cutoff", type=number_flag(0, 1000, lo_open=True, what="Hz"), metavar="HZ", help=f"cutoff of a still joint (default {DEFAULT_MIN_CUTOFF_HZ:g})")
+    g.add_argument("--beta", type=number_flag(0, 1000, what="a number"), metavar="B", help=f"cutoff increase per m/s of speed (default {DEFAULT_BETA:g})")
+    g.add_argument("--d-cutoff", type=number_flag(0, 1000, lo_open=True, what="Hz"), metavar="HZ", help=f"cutoff of the speed estimate (default {DEFAULT_D_CUTOFF_HZ:g})")
     g = p.add_argument_group("stream faults")
     g.add_argument("--hold-after", type=float, default=DEFAULT_HOLD_AFTER_S, metavar="S",
                    help=f"no frame for S seconds: keep ticking with the last pose held (default {DEFAULT_HOLD_AFTER_S:g})")
@@ -251,9 +252,10 @@ def register(sub) -> None:
     )
     p.add_argument("file", help="a performer file: .bvh, .json or .csv")
     p.add_argument("--to", required=True, metavar="udp://HOST:PORT", help="the live source")
-    p.add_argument("--rate", type=float, metavar="HZ", help="frames per second (resampled; default: the file's rate)")
+    p.add_argument("--rate", type=fps_flag(), metavar="HZ", help="frames per second (resampled; default: the file's rate)")
     p.add_argument("--loop", action="store_true", help="start over at the end (until Ctrl-C or --duration)")
-    p.add_argument("--duration", type=float, metavar="S", help="stop after S seconds of stream")
+    p.add_argument("--duration", type=number_flag(0, 86400, lo_open=True, what="seconds"), metavar="S",
+                   help="stop after S seconds of stream")
     p.add_argument("--format", choices=("json", "osc"), default="json", help="datagram format (default json)")
     p.add_argument("--faults", metavar="LIST", help=f"inject stream faults, comma-separated: {', '.join(_FAULTS)}")
     p.add_argument("--json", action="store_true", help="print the counts as JSON")

@@ -14,8 +14,8 @@ def add_performer_options(p: argparse.ArgumentParser) -> None:
         help="joint map to the 15 performer joints: a built-in name (cmu_ccbase, bandai, cgspeed, mixamo) "
         "or a TOML/JSON file {openni_joint = 'BvhJoint'}; default: detect",
     )
-    g.add_argument("--scale", type=float, metavar="M_PER_UNIT", help="metres per file unit (default: detect)")
-    g.add_argument("--up", metavar="AXIS", help="the file's up axis: y, z, -y, ... (default: detect)")
+    g.add_argument("--scale", type=scale_flag(), metavar="M_PER_UNIT", help="metres per file unit (default: detect)")
+    g.add_argument("--up", type=up_flag(), metavar="AXIS", help="the file's up axis: y, z, -y, ... (default: detect)")
 
 
 def add_data_root(q: argparse.ArgumentParser) -> None:
@@ -23,3 +23,53 @@ def add_data_root(q: argparse.ArgumentParser) -> None:
     q.add_argument("--data-root", metavar="DIR", default=None,
                    help="folder the spec's relative paths point into (default: $CREATURE_PUPPET_DATA "
                    "or ../shared/data)")
+
+
+def _flag(name: str, *args, **kwargs):
+    """The argparse type ``creature_puppet.core.validate.<name>`` (a factory when given
+    ``args``), imported when a flag is parsed, so that building the parser (``--help``) does
+    not load numpy."""
+
+    def parse(text: str):
+        from ..core import validate
+
+        f = getattr(validate, name)
+        return (f(*args, **kwargs) if args or kwargs else f)(text)
+
+    parse.__name__ = name.removesuffix("_flag")
+    return parse
+
+
+def fps_flag():
+    """``--fps``: a frame rate in Hz (core.validate.fps_flag)."""
+    return _flag("fps_flag")
+
+
+def scale_flag():
+    """``--scale``: metres per file unit (core.validate.scale_flag)."""
+    return _flag("scale_flag")
+
+
+def height_flag():
+    """``--height``: a performer's upright height in metres (core.validate.height_flag)."""
+    return _flag("height_flag")
+
+
+def up_flag():
+    """``--up``: an up axis (core.validate.up_flag)."""
+    return _flag("up_flag")
+
+
+def int_flag(lo: int, hi: int):
+    """A whole number in ``[lo, hi]`` (core.validate.int_flag)."""
+    return _flag("int_flag", lo, hi)
+
+
+def number_flag(lo: float, hi: float, **kwargs):
+    """A finite number in ``[lo, hi]`` (core.validate.number_flag)."""
+    return _flag("number_flag", lo, hi, **kwargs)
+
+
+def output_flag(*suffixes: str):
+    """An output path ending in one of ``suffixes`` (core.validate.output_flag)."""
+    return _flag("output_flag", *suffixes)

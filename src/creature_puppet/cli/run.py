@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from .options import add_performer_options
+from .options import add_performer_options, height_flag, output_flag
 
 
 def write_run_outputs(model, perf, *, output: str | Path, bvh: str | Path | None = None,
@@ -56,12 +56,12 @@ def register(sub) -> None:
     )
     p.add_argument("model", help="a .puppet model file (creature-puppet train)")
     p.add_argument("input", help="the performance: .bvh, .json or .csv")
-    p.add_argument("-o", "--output", required=True, metavar="OUT.glb", help="the creature with the puppeted animation")
-    p.add_argument("--bvh", metavar="OUT.bvh", help="also write the animation as BVH")
-    p.add_argument("--report", metavar="OUT.json", help="per frame: class, graph vertex, DOF sources, step time")
-    p.add_argument("--preview", metavar="OUT.gif|OUT.mp4|OUT.png", help="side-by-side preview of performer and creature "
+    p.add_argument("-o", "--output", required=True, type=output_flag(".glb"), metavar="OUT.glb", help="the creature with the puppeted animation")
+    p.add_argument("--bvh", type=output_flag(".bvh"), metavar="OUT.bvh", help="also write the animation as BVH")
+    p.add_argument("--report", type=output_flag(".json"), metavar="OUT.json", help="per frame: class, graph vertex, DOF sources, step time")
+    p.add_argument("--preview", type=output_flag(".gif", ".mp4", ".png"), metavar="OUT.gif|OUT.mp4|OUT.png", help="side-by-side preview of performer and creature "
                    "(.mp4 needs the [mp4] extra: imageio-ffmpeg)")
-    p.add_argument("--height", type=float, metavar="M", help="the performer's upright head height over the feet "
+    p.add_argument("--height", type=height_flag(), metavar="M", help="the performer's upright head height over the feet "
                    "(default: from the clip's leg length)")
     add_performer_options(p)
     p.set_defaults(func=cmd_run)

@@ -64,7 +64,7 @@ def cmd_view(args: argparse.Namespace) -> int:
 
 def register(sub) -> None:
     """Add ``view`` to the subparsers ``sub``."""
-    from .options import add_performer_options
+    from .options import add_performer_options, height_flag, number_flag
 
     p = sub.add_parser(
         "view",
@@ -78,8 +78,8 @@ def register(sub) -> None:
     p.add_argument("model", nargs="+", help="a .puppet model file; several are switched in the page")
     p.add_argument("take", help="a performer recording, a run report (.json) or a .glb with a 'puppet' animation")
     p.add_argument("--port", type=int, default=8080, help="TCP port on 127.0.0.1 (default 8080; 0: a free one, printed)")
-    p.add_argument("--duration", type=float, metavar="S", help="stop after S seconds (default: Ctrl-C)")
-    p.add_argument("--height", type=float, metavar="M", help="the performer's upright head height over the feet "
+    p.add_argument("--duration", type=number_flag(0, 86400, lo_open=True, what="seconds"), metavar="S", help="stop after S seconds (default: Ctrl-C)")
+    p.add_argument("--height", type=height_flag(), metavar="M", help="the performer's upright head height over the feet "
                    "(default: from the clip's leg length)")
     add_performer_options(p)
     p.set_defaults(func=cmd_view)

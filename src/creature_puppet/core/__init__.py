@@ -7,8 +7,10 @@ What lives here
     (wxyz, batched), :mod:`.geometry` (heading, rotation about +Y, the facing frame),
     :mod:`.calibration` (:class:`PerformerCalibration`: the performer's height, scale and floor
     origin, computed one way), :mod:`.skeleton`, :mod:`.motion` (performer and character
-    motions, DOF tables, resampling), :mod:`.character`, :mod:`.steps` (the designed-step rule),
-    :mod:`.stats` (median and percentile without numpy.ma, for the start-up path),
+    motions, DOF tables, resampling), :mod:`.character`, :mod:`.steps` (the designed-step
+    rule), :mod:`.key_poses` (key-pose correspondences as DOF rows), :mod:`.stats` (median and
+    percentile without numpy.ma, for the start-up path), :mod:`.validate` (the caps on input,
+    the checks and flag types that enforce them),
     :mod:`.errors` (:class:`InputError`). Struct of arrays, batch axes first.
 
 What it may import

@@ -56,10 +56,11 @@ from ..classify import (
     design_classifier,
     spec_features,
 )
-from ..config import PuppetSpec, load_spec
+from ..config import PuppetSpec
 from ..core.motion import PerformerMotion
 from ..design import DesignData
 from ..io.assets import default_data_root, resolve
+from ..io.spec import load_spec
 from .data import Truth, heldout_clips, load_manifest
 from .folds import CLIP_FOLDS, clip_folds, natural_key, subject_folds
 

@@ -12,8 +12,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..assets import load_design_data
-from ..config import PuppetSpec, load_spec
+from ..config import PuppetSpec
 from ..core.motion import local_from_dofs
+from ..io.spec import load_spec
 from ..runtime.puppeteer import Puppeteer
 from ._numbers import rounded
 from .data import Truth, load_manifest

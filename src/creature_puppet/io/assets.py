@@ -1,6 +1,7 @@
 """Load what a puppet spec names: the character, its cyclic animations and the performer clips.
 
-Paths in a spec are relative to the data root unless absolute. ``demo:NAME`` names an asset
+Paths in a spec are relative to the data root and must stay inside it (no absolute paths,
+no ``..`` escape, symbolic links followed: :func:`resolve_in_root`). ``demo:NAME`` names an asset
 that lives in code, not in a file: this module parses the name (``demo:LABEL?k=v&...``, the
 parameters are numbers) and asks the ``embedded=`` provider (:class:`EmbeddedAssets`) for it;
 io/ does not import :mod:`creature_puppet.demo` itself. :mod:`creature_puppet.assets` passes
@@ -10,6 +11,7 @@ callers that accept specs with ``demo:`` names load through it.
 
 from __future__ import annotations
 
+import math
 import os
 from pathlib import Path
 from typing import TYPE_CHECKING, Protocol
@@ -22,7 +24,9 @@ from ..core.errors import InputError
 from ..core.geometry import heading_from_positions
 from ..core.key_poses import KeyPoseData, aim_track
 from ..core.motion import DofTable, PerformerMotion
+from ..core.validate import MAX_DEMO_SECONDS, MAX_SPEC_FRAMES
 from ..design import DesignData
+from .boundary import reader_boundary
 
 if TYPE_CHECKING:  # io imports core only; the spec is read by attribute
     from ..config import PuppetSpec
@@ -37,6 +41,7 @@ __all__ = [
     "load_design_data",
     "load_performer",
     "resolve",
+    "resolve_in_root",
 ]
 
 DEMO_SCHEME = "demo:"
@@ -57,6 +62,29 @@ def resolve(name: str, data_root: str | Path | None) -> Path:
         return p
     return Path(data_root if data_root is not None else default_data_root()) / p
 
+
+def resolve_in_root(name: str, data_root: str | Path | None, where: str) -> Path:
+    """The file a spec path names inside the data root; InputError at the spec key ``where``
+    for an absolute path or one whose ``..`` parts leave the data root. The check is on the
+    path as written (links inside the data root are the data owner's and are followed when
+    the file is read: a data root may be a folder of links to a shared copy)."""
+    import os
+
+    root = Path(data_root if data_root is not None else default_data_root())
+    p = Path(name)
+    if "\x00" in name or p.is_absolute() or name.startswith(("/", "\\")) or (len(name) > 1 and name[1] == ":"):
+        raise InputError(f"{name!r}: an absolute path; spec paths are relative to the data root ({root})", field=where)
+    norm = os.path.normpath(name.replace("\\", "/"))
+    if norm == ".." or norm.startswith("../"):
+        raise InputError(f"{name!r} leaves the data root ({root}); spec paths must stay inside it", field=where)
+    return root / p
+
+
+#: Ranges of the ``demo:`` parameters.
+_DEMO_RANGES: dict[str, tuple[float, float]] = {
+    "seconds": (0.1, MAX_DEMO_SECONDS), "cadence": (0.1, 10.0), "seed": (0, 2**31 - 1), "height_m": (0.3, 5.0),
+    "heading": (-1e3, 1e3),
+}
 
 #: The parameters a ``demo:`` name may carry (``demo:walk?seconds=6&seed=2``).
 DEMO_PARAMETERS: tuple[str, ...] = ("seconds", "cadence", "seed", "height_m", "heading")
@@ -89,6 +117,9 @@ def _demo_params(name: str, where: str) -> tuple[str, dict[str, float]]:
             params[k] = float(v)
         except ValueError:
             raise InputError(f"demo parameter {k}={v!r} is not a number", field=where) from None
+        lo, hi = _DEMO_RANGES[k]
+        if not (math.isfinite(params[k]) and lo <= params[k] <= hi):
+            raise InputError(f"demo parameter {k}={v!r}: expected a number in [{lo:g}, {hi:g}]", field=where)
     return label, params
 
 
@@ -112,7 +143,7 @@ def load_character(name: str, data_root: str | Path | None = None, *, fps: float
             return provider.character(label, params, fps=fps)
         except ValueError as e:
             raise InputError(str(e), field=where) from None
-    path = resolve(name, data_root)
+    path = resolve_in_root(name, data_root, where)
     if not path.is_file():
         raise InputError(f"no such file (data root: {data_root or default_data_root()})", path, field=None)
     from .gltf import read_gltf
@@ -134,7 +165,7 @@ def load_performer(name: str, data_root: str | Path | None = None, *, fps: float
         except ValueError as e:
             raise InputError(str(e), field=where) from None
     else:
-        path = resolve(name, data_root)
+        path = resolve_in_root(name, data_root, where)
         if not path.is_file():
             raise InputError(f"no such file (data root: {data_root or default_data_root()})", path)
         from .performer import read_performer
@@ -239,6 +270,11 @@ def load_design_data(spec: PuppetSpec, data_root: str | Path | None = None, *,
                      embedded: EmbeddedAssets | None = None) -> DesignData:
     """Load the character and clips that ``spec`` names (errors name the spec key); ``demo:``
     names come from ``embedded`` (see :mod:`creature_puppet.assets`)."""
+    with reader_boundary(spec.source or "<spec>", "spec"):
+        return _load_design_data(spec, data_root, embedded)
+
+
+def _load_design_data(spec: PuppetSpec, data_root: str | Path | None, embedded: EmbeddedAssets | None) -> DesignData:
     fps = spec.parameters.fps
     character = load_character(spec.character, data_root, fps=fps, embedded=embedded)
     try:
@@ -263,23 +299,23 @@ def load_design_data(spec: PuppetSpec, data_root: str | Path | None = None, *,
             translated_joints=sorted({int(j) for j in every.joints[every.is_translation]}),
         )
     range_dofs = np.concatenate([character.motion(n, table).dofs for n in names])
+    loaded = [0]  # performer frames so far: a spec listing a long clip many times is refused
+
+    def load(clip, where: str) -> PerformerMotion:
+        m = load_performer(clip.file, data_root, fps=fps, frames=clip.frames, where=where, embedded=embedded)
+        loaded[0] += m.n_frames
+        if loaded[0] > MAX_SPEC_FRAMES:
+            raise InputError(f"the spec's clips add up to more than {MAX_SPEC_FRAMES} frames at {fps:g} fps",
+                             spec.source or None, field=where)
+        return m
+
     cyclic = []
     for k, c in enumerate(spec.cyclic):
         motion = character.motion(c.animation, table)
         for q, clip in enumerate(c.performer):
-            perf = load_performer(clip.file, data_root, fps=fps, frames=clip.frames, where=f"cyclic[{k}].performer[{q}]",
-                                  embedded=embedded)
-            cyclic.append((c, motion, perf))
-    perf_range = tuple(
-        load_performer(c.file, data_root, fps=fps, frames=c.frames, where=f"range_of_motion.performer[{k}]",
-                       embedded=embedded)
-        for k, c in enumerate(spec.performer_range)
-    )
-    non_cyclic = tuple(
-        load_performer(c.file, data_root, fps=fps, frames=c.frames, where=f"non_cyclic.performer[{k}]",
-                       embedded=embedded)
-        for k, c in enumerate(spec.non_cyclic)
-    )
+            cyclic.append((c, motion, load(clip, f"cyclic[{k}].performer[{q}]")))
+    perf_range = tuple(load(c, f"range_of_motion.performer[{k}]") for k, c in enumerate(spec.performer_range))
+    non_cyclic = tuple(load(c, f"non_cyclic.performer[{k}]") for k, c in enumerate(spec.non_cyclic))
     if not perf_range:
         # lacking a range-of-motion recording, the pool of non-cyclic clips stands in (SPEC)
         perf_range = non_cyclic

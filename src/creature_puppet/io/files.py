@@ -50,6 +50,16 @@ def write_text_atomic(path: str | Path, text: str) -> None:
         f.write(text)
 
 
+def write_json_atomic(path: str | Path, value: Any, *, indent: int | None = 1) -> None:
+    """Write ``value`` as strict JSON (via :func:`plain_json`: NaN and infinities become null),
+    atomically; the text is made before the file is opened, so a value that cannot be written
+    leaves nothing behind."""
+    import json  # here, not at the top: the readers that import this module need no json
+
+    text = json.dumps(plain_json(value), indent=indent, allow_nan=False)
+    write_text_atomic(path, text)
+
+
 def plain_json(value: Any) -> Any:
     """``value`` made of plain JSON values, ready for ``json.dumps(..., allow_nan=False)``.
 

@@ -4,7 +4,6 @@ video or a PNG."""
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
@@ -13,7 +12,7 @@ from ..core.character import Character
 from ..core.conventions import NON_CYCLIC
 from ..core.errors import InputError
 from ..core.motion import SkeletalAnimation, local_from_dofs
-from ..io.files import atomic_write
+from ..io.files import atomic_write, write_json_atomic
 from ..runtime.puppeteer import Performance, apply_root_motion
 
 
@@ -115,9 +114,8 @@ def performance_report(model, perf: Performance, *, source: str | Path | None = 
 
 
 def write_report(path: str | Path, model, perf: Performance, *, source: str | Path | None = None) -> None:
-    """Write :func:`performance_report` as JSON."""
-    with atomic_write(path) as f:
-        json.dump(performance_report(model, perf, source=source), f, indent=1)
+    """Write :func:`performance_report` as strict JSON (a NaN would be written as null)."""
+    write_json_atomic(path, performance_report(model, perf, source=source))
 
 
 def _preview_frames(model, perf: Performance, *, size_px=(720, 360), every: int = 1, first_frame: int = 0, camera=None):

@@ -220,14 +220,12 @@ def load_joint_map(path: str | os.PathLike) -> JointMap:
         Naming the file, and the line and key, for syntax errors, unknown or missing keys and
         values that are not names.
     """
-    import json  # here: reading BVH files with a built-in map needs neither parser
     import tomllib
 
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except OSError as err:
-        raise InputError(f"cannot read the joint map: {err.strerror or err}", path) from None
+    from ..boundary import load_json, read_text
+
+    text = read_text(path, cap=2**20, what="joint map")
     suffix = path.suffix.lower()
     if suffix == ".toml":
         try:
@@ -235,16 +233,22 @@ def load_joint_map(path: str | os.PathLike) -> JointMap:
         except tomllib.TOMLDecodeError as err:
             m = re.search(r"line (\d+)", str(err))
             raise InputError(f"not valid TOML: {err}", path, int(m.group(1)) if m else None) from None
+        except RecursionError:
+            raise InputError("not valid TOML: nested too deeply", path) from None
     elif suffix == ".json":
-        try:
-            data = json.loads(text)
-        except json.JSONDecodeError as err:
-            raise InputError(f"not valid JSON: {err.msg}", path, err.lineno) from None
+        data = load_json(text, path)
     else:
         raise InputError("a joint map file must end in .toml or .json", path)
     if not isinstance(data, dict):
         raise InputError("a joint map must be a table of performer joint = source joint name", path)
-    lines = {str(k): ln for k in data if (ln := _line_of_key(text, str(k))) is not None}
+    # line numbers of the performer keys only (one scan each: a file of many keys stays linear)
+    lines = {k: ln for k in PERFORMER_JOINTS if k in data and (ln := _line_of_key(text, k)) is not None}
+    for k in data:
+        if k not in _PERFORMER_SET and str(k) not in lines:
+            ln = _line_of_key(text, str(k))  # the first unknown key raises below: one more scan
+            if ln is not None:
+                lines[str(k)] = ln
+            break
     for k, v in data.items():
         if k not in _PERFORMER_SET:
             raise InputError(
