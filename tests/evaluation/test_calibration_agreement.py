@@ -1,11 +1,14 @@
-"""One performer calibration: ``classify`` (offline unit labels of a clip) and the runtime
-(``run_performance(...).labels`` at unit boundaries) normalise a performer alike, so they give
-the same label to every unit, on real clips (at their own rates) and on the demo performance."""
+"""One performer calibration and one recogniser: ``classify`` (offline, the sliding recogniser
+over the whole clip, :func:`~creature_puppet.classify.recogniser.recognise_clip`) and the runtime
+(``run_performance(...).labels``) normalise a performer alike and decide alike, so they give the
+same label on every tick, hence to every unit, of real clips (at their own rates) and of the demo
+performance."""
 
 import numpy as np
 import pytest
 
-from creature_puppet.classify import classify_clip
+from creature_puppet.classify.recogniser import recognise_clip, recognise_units
+from creature_puppet.classify.smoothing import smoothing_config
 from creature_puppet.core.conventions import NON_CYCLIC
 from creature_puppet.demo import DEMO_SPEC, demo_performer
 from creature_puppet.io.performer import read_performer
@@ -24,26 +27,35 @@ CLIPS = [
 ]
 
 
-def unit_labels(model, motion):
-    """(offline, live): the labels ``classify`` and ``run`` give each complete unit."""
-    offline = np.asarray(classify_clip(model.classifier, motion), dtype=str)
+def labels_both_ways(model, motion):
+    """(offline ticks, live ticks, offline units, live units)."""
+    config = smoothing_config(model.parameters)
+    ticks, _, _ = recognise_clip(model.classifier, motion, config)
+    units, _ = recognise_units(model.classifier, motion, config)
+    live = np.asarray(run_performance(model, motion).labels, dtype=str)
     L = model.parameters.unit_frames
-    live = np.asarray(run_performance(model, motion).labels, dtype=str)[L - 1::L]
-    return offline, live
+    # before the first decision the runtime reports non_cyclic, recognise_clip ""
+    hop = config.hop
+    assert set(ticks[: hop - 1]) <= {""} and set(live[: hop - 1]) <= {NON_CYCLIC}
+    # the runtime ticks at the internal times up to the last frame's; resampling may add the last
+    n = min(ticks.size, live.size)
+    assert abs(ticks.size - live.size) <= 1
+    return ticks[hop - 1:n], live[hop - 1:n], units, live[L - 1::L][: units.size]
 
 
 @pytest.mark.parametrize("name", CLIPS)
-def test_classify_and_run_agree_on_every_unit_of_real_clips(fox_model, data_root, name):
-    offline, live = unit_labels(fox_model, read_performer(data_root / name))
-    assert offline.size >= 5 and live.size == offline.size
-    assert list(offline) == list(live)
+def test_classify_and_run_agree_on_every_tick_and_unit_of_real_clips(fox_model, data_root, name):
+    ticks, live, units, live_units = labels_both_ways(fox_model, read_performer(data_root / name))
+    assert units.size >= 5 and live.size == ticks.size >= 5 * units.size
+    assert list(ticks) == list(live)
+    assert list(units) == list(live_units)
 
 
 def test_classify_and_run_agree_on_the_demo_performance():
     # the demo model on the demo performance (its head stands higher over its legs than a mocap
-    # rig's: two height estimates of it differed by 0.25 m, and 3 of these 45 units with them)
+    # rig's: two height estimates of it differed by 0.25 m, and 3 of 45 units with them)
     model = train(DEMO_SPEC)
-    offline, live = unit_labels(model, demo_performer())
-    assert offline.size == 45
-    assert list(offline) == list(live)
-    assert {"walk", NON_CYCLIC} <= set(offline)  # both decisions are exercised
+    ticks, live, units, live_units = labels_both_ways(model, demo_performer())
+    assert units.size == 45
+    assert list(ticks) == list(live) and list(units) == list(live_units)
+    assert {"walk", NON_CYCLIC} <= set(units)  # both decisions are exercised

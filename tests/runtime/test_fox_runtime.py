@@ -151,7 +151,8 @@ def test_drive_keeps_the_users_on_tick_and_listeners(fox, data_root):
 def test_state_carries_probabilities_classes_and_the_performer(fox, data_root):
     m = clip(data_root, "cmu/cmu_06_01_walk").resample(fox.parameters.fps)
     pup = Puppeteer(fox, performer_height_m=m.upright_height())
-    L = fox.parameters.unit_frames
+    L, hop = fox.parameters.unit_frames, fox.parameters.recognition_hop
+    assert 1 < hop < L
     states = []
     pup.add_listener(lambda st: states.append((st.tick, st.label, None if st.proba is None else st.proba.copy(),
                                                st.classes, st.performer.copy(), st.stage_s.copy())))
@@ -160,13 +161,33 @@ def test_state_carries_probabilities_classes_and_the_performer(fox, data_root):
     classes = tuple(str(c) for c in fox.classifier.classes_)
     for tick, label, proba, cls, perf, stage_s in states:
         assert cls == classes
-        if tick < L - 1:
+        if tick < hop - 1:  # the sliding recogniser decides every hop ticks, the first at hop - 1
             assert proba is None and label == NON_CYCLIC
         else:
             assert proba.shape == (len(classes),) and np.isclose(proba.sum(), 1.0) and label in classes
+            assert label == classes[int(np.argmax(proba))]  # the smoothed belief's leader (min_dwell 1)
         # the performer frame at the tick time, in metres (the clip is already at the internal rate)
         assert np.allclose(perf, m.positions[tick], atol=1e-12)
         assert stage_s.shape == (len(Puppeteer.STAGES),) and np.all(stage_s >= 0)
+
+
+def test_default_recogniser_is_sliding_and_the_thesis_design_stays_available(fox, data_root):
+    from creature_puppet.classify.recogniser import SlidingRecogniser
+    from creature_puppet.runtime import UnitRecogniser
+
+    m = clip(data_root, "cmu/cmu_06_01_walk")
+    p = fox.parameters
+    assert isinstance(Puppeteer(fox).recogniser, SlidingRecogniser)
+    assert Puppeteer(fox).recogniser.config.hop == p.recognition_hop
+    old = run_performance(fox, m, recogniser=UnitRecogniser(fox.classifier, p.fps, p.unit_frames))
+    new = run_performance(fox, m)
+    L, lab_old, lab_new = p.unit_frames, np.array(old.labels), np.array(new.labels)
+    # unit by unit the label changes only at unit ends; the sliding one decides every hop ticks
+    changes = np.flatnonzero(lab_old[1:] != lab_old[:-1]) + 1
+    assert np.all(changes % L == L - 1)
+    assert np.mean(lab_new == "walk") >= 0.9 and np.mean(lab_old == "walk") >= 0.8
+    # the sliding recogniser reaches walk sooner from the standing start
+    assert np.argmax(lab_new == "walk") < np.argmax(lab_old == "walk")
 
 
 def test_model_file_keeps_the_facts_and_the_runtime(fox, data_root, tmp_path):

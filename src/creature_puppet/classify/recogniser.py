@@ -10,13 +10,16 @@ keep the previous decision).
 :func:`recognise_clip` runs the same recogniser over a whole clip, vectorised (the features and
 the classifier on every decision's window at once, then the smoother), for the evaluation; its
 labels equal the online recogniser's tick by tick. Before the L-th tick the window is padded
-with the first frame, as the runtime's ring buffer is.
+with the first frame, as the runtime's ring buffer is. :func:`recognise_units` reads it at the
+last tick of each unit of L frames (what ``creature-puppet classify`` prints: the label the
+runtime holds at that tick).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from ..core.calibration import PerformerCalibration
 from ..core.conventions import N_PERFORMER_JOINTS, NON_CYCLIC
 from ..core.motion import PerformerMotion
 from .classifier import MotionClassifier
@@ -87,6 +90,7 @@ def recognise_clip(
     config: SmoothingConfig | None = None,
     *,
     height_m: float | None = None,
+    calibration: PerformerCalibration | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The :class:`SlidingRecogniser`'s label on every tick of a clip.
 
@@ -95,7 +99,9 @@ def recognise_clip(
     classifier : MotionClassifier — fitted.
     motion : the clip; resampled to the classifier's rate first.
     config : SmoothingConfig (default ``SmoothingConfig()``).
-    height_m : the performer's height (default: ``motion.upright_height()``).
+    height_m : the performer's height (default: ``calibration.height_m``).
+    calibration : the performer's calibration (default: the clip as its own calibration
+        recording, ``motion.calibration()``, as the runtime's ``run_performance`` takes it).
 
     Returns
     -------
@@ -112,7 +118,10 @@ def recognise_clip(
     p = np.asarray(m.positions, dtype=float)
     if p.ndim != 3 or p.shape[1:] != (N_PERFORMER_JOINTS, 3) or p.shape[0] == 0:
         raise ValueError(f"motion: expected positions (n_frames >= 1, {N_PERFORMER_JOINTS}, 3), got {p.shape}")
-    h = m.upright_height() if height_m is None else float(height_m)
+    if height_m is not None:
+        h = float(height_m)
+    else:
+        h = (motion.calibration() if calibration is None else calibration).height_m
     L, hop = spec.unit_frames, config.hop
     n = p.shape[0]
     padded = np.concatenate([np.repeat(p[:1], L - 1, axis=0), p])  # tick t reads padded[t : t + L]
@@ -132,3 +141,30 @@ def recognise_clip(
         labels[t:stop] = str(classes[k])
         proba[t:stop] = b
     return labels.astype(str), proba, raw
+
+
+def recognise_units(
+    classifier: MotionClassifier,
+    motion: PerformerMotion,
+    config: SmoothingConfig | None = None,
+    *,
+    calibration: PerformerCalibration | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The sliding recogniser's decision at the last tick of each unit of L frames of a clip.
+
+    The runtime (``run``) holds the same label at those ticks: ``classify`` prints these.
+
+    Parameters
+    ----------
+    classifier, motion, config, calibration : as :func:`recognise_clip`.
+
+    Returns
+    -------
+    labels : ndarray of shape (n_units,), str — unit ``k`` ends at tick ``(k + 1) L - 1`` of the
+        resampled clip; a trailing partial unit is dropped.
+    proba : ndarray of shape (n_units, n_classes) — the smoothed probabilities at those ticks.
+    """
+    labels, proba, _ = recognise_clip(classifier, motion, config, calibration=calibration)
+    L = int(classifier.features_.unit_frames)
+    ends = np.arange(L - 1, labels.size - labels.size % L, L) if labels.size >= L else np.zeros(0, dtype=int)
+    return labels[ends], proba[ends]

@@ -31,6 +31,8 @@ def cmd_graph(args: argparse.Namespace) -> int:
 
 def cmd_classify(args: argparse.Namespace) -> int:
     from ..classify import classify_clip
+    from ..classify.recogniser import recognise_units
+    from ..classify.smoothing import smoothing_config
     from ..classify.timeline import format_classification
     from ..core.errors import InputError
     from ..io.performer import read_performer
@@ -40,7 +42,11 @@ def cmd_classify(args: argparse.Namespace) -> int:
     if model.classifier is None:
         raise InputError("has no motion classifier", args.model)
     motion = read_performer(args.clip, fps=model.parameters.fps, joint_map=args.joint_map, scale=args.scale, up=args.up)
-    labels, proba = classify_clip(model.classifier, motion, unit_frames=model.parameters.unit_frames, return_proba=True)
+    if args.unit_by_unit:
+        labels, proba = classify_clip(model.classifier, motion, unit_frames=model.parameters.unit_frames,
+                                      return_proba=True)
+    else:
+        labels, proba = recognise_units(model.classifier, motion, smoothing_config(model.parameters))
     print(format_classification(labels, proba, model.classifier.classes_, unit_frames=model.parameters.unit_frames,
                                 fps=model.parameters.fps, source=str(args.clip), verbose=args.verbose))
     return 0
@@ -62,11 +68,15 @@ def register(sub) -> None:
     p = sub.add_parser(
         "classify",
         help="print the recognised motion of each unit of a clip as a timeline",
-        description="Classify each motion unit (L frames at the internal rate) of a performer clip with a "
-        "model's classifier and print the labels as a timeline.",
+        description="Run a model's recogniser over a performer clip as `run` does (the classifier on the "
+        "last L frames every recognition_hop ticks, smoothed over time) and print, for each motion unit "
+        "(L frames at the internal rate), the label at its last tick: the label `run` holds there. "
+        "--unit-by-unit: the thesis's design instead (each unit classified on its own, no smoothing).",
     )
     p.add_argument("model", help="a .puppet model file")
     p.add_argument("clip", help="a performer clip: .bvh, .json or .csv")
     p.add_argument("-v", "--verbose", action="store_true", help="one line per unit with the class probabilities")
+    p.add_argument("--unit-by-unit", action="store_true",
+                   help="classify each unit on its own, unsmoothed (the thesis's design, not what `run` does)")
     add_performer_options(p)
     p.set_defaults(func=cmd_classify)

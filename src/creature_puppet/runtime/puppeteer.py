@@ -3,7 +3,9 @@
 :class:`Puppeteer` runs the stages of :mod:`creature_puppet.runtime.stages` on every internal
 tick: :class:`~.stages.PerformerInput` resamples the stream by timestamp to the internal rate
 (so a 120 Hz or jittery source works) into a ring buffer; the pose source maps every frame
-through the pose mapping; the recogniser classifies every completed motion unit; the
+through the pose mapping; the recogniser (a
+:class:`~creature_puppet.classify.recogniser.SlidingRecogniser`) classifies the last L frames
+every ``recognition_hop`` ticks and smooths its decisions over time; the
 :class:`~.stages.GraphPlayer` walks the motion graph toward the recognised cyclic motion (and
 holds still in it on ``non_cyclic``); the :class:`~.stages.Compositor` cross-fades graph and
 mapping per DOF, clamps to the DOF ranges and limits each DOF's step; :class:`~.stages.RootMotion`
@@ -15,6 +17,9 @@ Every stage is a constructor argument, so other methods are configurations, not 
 
     Puppeteer(model)                                   # the hybrid (the thesis)
     Puppeteer(model, recogniser=None)                  # pose-only: no recognition, no graph
+    Puppeteer(model, recogniser=UnitRecogniser(        # the thesis: one decision per completed
+        model.classifier, model.parameters.fps,        # unit of L frames, unsmoothed
+        model.parameters.unit_frames))
     Puppeteer(model, pose=ConstantPose(neutral),       # designed-only: the graph for every
               graph_masks=np.broadcast_to(model.table.active, model.facts.dof_masks.shape))
 
@@ -32,6 +37,8 @@ from typing import Literal
 import numpy as np
 from threadpoolctl import ThreadpoolController
 
+from ..classify.recogniser import SlidingRecogniser
+from ..classify.smoothing import smoothing_config
 from ..core import quat
 from ..core.conventions import NON_CYCLIC
 from ..core.motion import local_from_dofs
@@ -43,7 +50,6 @@ from .stages import (
     PoseStage,
     Recogniser,
     RootMotion,
-    UnitRecogniser,
 )
 
 #: What a stage argument of :class:`Puppeteer` takes to mean "the one the model implies".
@@ -63,7 +69,7 @@ class PuppetState:
     dofs : ndarray of shape (n_dofs,) — the character pose.
     root_position : ndarray of shape (3,) — the creature's travel on the floor (character units).
     root_yaw : float — its facing about +Y, radians (0 = +Z).
-    label : str — the class of the latest completed unit (``non_cyclic`` before the first).
+    label : str — the recogniser's latest decision (``non_cyclic`` before the first).
     vertex : int — the current motion-graph vertex (-1 without a graph).
     from_graph : ndarray of shape (n_dofs,), float — weight of the graph source per DOF (0..1).
     step_s : float — wall time the tick took, seconds.
@@ -110,7 +116,9 @@ class Puppeteer:
         ``"model"``: a PoseStage on the model's pose mapping.
     recogniser : a recogniser (:class:`~.stages.Recogniser`), None for none (then the label
         stays ``non_cyclic`` and the graph is never played); ``"model"``: a
-        :class:`~.stages.UnitRecogniser` on the model's classifier (None without one).
+        :class:`~creature_puppet.classify.recogniser.SlidingRecogniser` on the model's classifier
+        with the spec's hop and smoothing (``smoothing_config(model.parameters)``; None without a
+        classifier). :class:`~.stages.UnitRecogniser` is the thesis's unit-by-unit design.
     player : a :class:`~.stages.GraphPlayer` or None; ``"model"``: one on the model's graph
         (None without one, or without a recogniser).
     graph_masks : ndarray of shape (M, n_dofs), bool — DOFs each cyclic motion takes from the
@@ -152,7 +160,7 @@ class Puppeteer:
             pose = PoseStage(model.mapping, table.lower, table.upper, self.fps)
         if isinstance(recogniser, str):
             clf = getattr(model, "classifier", None)
-            recogniser = UnitRecogniser(clf, self.fps, self.L) if clf is not None else None
+            recogniser = SlidingRecogniser(clf, smoothing_config(p)) if clf is not None else None
         if isinstance(player, str):
             g = getattr(model, "graph", None)
             player = GraphPlayer(g) if g is not None and recogniser is not None else None
@@ -295,7 +303,7 @@ class Performance:
     dofs : ndarray of shape (n_ticks, n_dofs)
     root_position : ndarray of shape (n_ticks, 3)
     root_yaw : ndarray of shape (n_ticks,)
-    labels : tuple of str — class of the latest completed unit at each tick.
+    labels : tuple of str — the recogniser's latest decision at each tick.
     vertices : ndarray of shape (n_ticks,), int — motion-graph vertex (-1 without a graph).
     from_graph : ndarray of shape (n_ticks, n_dofs), float32 — graph-source weight per DOF.
     step_s : ndarray of shape (n_ticks,) — wall time of each tick (everything but drawing).
