@@ -10,12 +10,20 @@ from creature_puppet.classify import NON_CYCLIC, design_classifier
 from creature_puppet.classify.smoothing import SmoothingConfig
 from creature_puppet.config import load_spec
 from creature_puppet.core.conventions import PERFORMER_INDEX
+from creature_puppet.core.motion import PerformerMotion
 from creature_puppet.evaluation import DEFAULT_CLIPS, load_clip
 from creature_puppet.evaluation.data import heldout_clips
 from creature_puppet.evaluation.recognition import (
+    NO_FLIGHT,
     WALK_DRIBBLE,
+    format_recognition,
     load_latency_performances,
+    old_design_classifier,
+    recognition_summary,
+    runs_without_flight,
     sliding_recognition,
+    stretch_switches,
+    unit_by_unit_clip,
     walk_gesture_clips,
 )
 from creature_puppet.io.assets import load_design_data
@@ -88,3 +96,50 @@ def test_unit_reliability_counts_every_unit(data_root, fox):
     r = unit_reliability(clf, clips)
     assert r.n == sum(m.n_frames // 10 for m, _ in clips) and 0.0 <= r.ece < 0.2
     assert r.count.sum() == r.n and np.all(r.confidence[r.count > 0] >= 1 / 3)
+
+
+def test_the_old_design_decides_once_per_unit_and_enters_later(data_root, fox):
+    _, clf = fox
+    perfs = load_latency_performances(data_root)
+    L = clf.features_.unit_frames
+    labels = unit_by_unit_clip(clf, perfs[0])
+    assert labels.size == perfs[0].n_frames and set(labels[: L - 1]) == {NON_CYCLIC}
+    changes = np.flatnonzero(labels[1:] != labels[:-1]) + 1
+    assert changes.size >= 2 and np.all(changes % L == L - 1)  # only where a unit completes
+    old = sliding_recognition(clf, perfs, design="units")
+    new = sliding_recognition(clf, perfs)
+    assert old["design"] == "units" and old["latency_enter"] > new["latency_enter"]
+
+
+def test_stretch_switches_count_inside_one_truth_after_it_is_reached():
+    truth = ["walk"] * 60 + [None] * 5 + [NON_CYCLIC] * 30
+    labels = ([NON_CYCLIC] * 10 + ["walk"] * 20 + [NON_CYCLIC] * 3 + ["walk"] * 27  # a dip: 2 switches
+              + ["run"] * 5 + ["walk"] * 10 + [NON_CYCLIC] * 20)  # the entry to non_cyclic is latency
+    s = stretch_switches(labels, truth, 30.0)
+    assert s["cyclic"]["switches"] == 2 and np.isclose(s["cyclic"]["minutes"], 50 / 30 / 60)
+    assert s[NON_CYCLIC]["switches"] == 0 and np.isclose(s[NON_CYCLIC]["minutes"], 20 / 30 / 60)
+    assert np.isclose(s["cyclic"]["switches_per_minute"], 2 / (50 / 1800))
+
+
+def test_runs_without_a_flight_phase_are_the_grounded_acted_runs(data_root):
+    clips = [(read_performer(data_root / "human" / f), t) for f, t in (
+        ("bandai/dataset-2_run_elderly_001.bvh", "run"), ("cmu/cmu_02_03_run_jog.bvh", "run"),
+        ("bandai/dataset-2_run_active_002.bvh", "run"), ("bandai/dataset-2_walk_elderly_001.bvh", "walk"))]
+    named = [(PerformerMotion(m.positions, m.fps, name=str(k)), t) for k, (m, t) in enumerate(clips)]
+    assert runs_without_flight(named) == {"0"} and 0 < NO_FLIGHT < 0.1
+
+
+@pytest.mark.slow
+def test_recognition_summary_new_design_beside_the_old(data_root, fox):
+    design, clf = fox
+    old = old_design_classifier(design)
+    assert old.features_.body == "whole"
+    s = recognition_summary(clf, data_root, design.spec, old_classifier=old)
+    new, unit = s["sliding"], s["units"]
+    assert new["walk_gesture"]["accuracy"]["cyclic"] >= 0.90 > unit["walk_gesture"]["accuracy"]["cyclic"]
+    assert new["gestures"]["accuracy"][NON_CYCLIC] >= 0.97
+    assert new["latency"]["latency_enter"] <= 12 and new["latency"]["latency_exit"] <= 10
+    assert len(new["runs_without_flight"]["clips"]) >= 3
+    assert 0 <= new["tick_reliability"]["ece"] < 0.2 and "tick_reliability" not in unit
+    text = format_recognition(s)
+    assert "unit by unit (old)" in text and "runs without a flight phase" in text

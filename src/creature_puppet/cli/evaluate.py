@@ -30,10 +30,11 @@ def _protocols(args: argparse.Namespace) -> tuple[tuple[str, ...], list[str] | N
 
 def cmd_classify_eval(args: argparse.Namespace) -> int:
     from ..assets import default_data_root, load_design_data
+    from ..classify import UnitFeatureSpec
     from ..config import load_spec
     from ..core.errors import InputError
     from ..evaluation.classification import evaluate_classifier, leave_clips_out, leave_one_subject_out
-    from ..evaluation.classify_report import format_fold_protocol, format_spec_protocol
+    from ..evaluation.classify_report import format_flight_rows, format_fold_protocol, format_spec_protocol
     from ..evaluation.data import heldout_clips
     from ..io.files import plain_json
 
@@ -50,24 +51,60 @@ def cmd_classify_eval(args: argparse.Namespace) -> int:
         ev = evaluate_classifier(design, labelled, data_root=data_root)
         r = ev.report
         results["spec"] = {**ev.to_dict(), "report": {k: r[k] for k in ("n_samples", "C", "gamma_factor", "fit_time_s")}}
-        text.append(format_spec_protocol(ev))
+        text += [format_spec_protocol(ev), format_flight_rows(ev, data_root)]
+        if args.old_design:
+            ev = evaluate_classifier(design, labelled, data_root=data_root, features=UnitFeatureSpec(body="whole"))
+            results["spec_old_design"] = ev.to_dict()
+            text += ["old design (whole-body features): " + format_spec_protocol(ev), format_flight_rows(ev, data_root)]
+        if args.recognition:
+            results["recognition"], rec_text = _recognition(args, spec, design, data_root)
+            text.append(rec_text)
     progress = None if args.json else (lambda m: print("  " + m, file=sys.stderr))
     stride = {} if args.window_stride is None else {"window_stride": args.window_stride}
+    layouts = [("", None)] + ([("old design (whole-body features)", UnitFeatureSpec(body="whole"))]
+                              if args.old_design else [])
     for name in ("clips", "loso"):
         if name not in protocols:
             continue
-        try:
-            if name == "clips":
-                folds = {} if args.folds is None else {"n_folds": args.folds}
-                ev = leave_clips_out(design, data_root=data_root, groups=groups, progress=progress, **folds, **stride)
-            else:
-                ev = leave_one_subject_out(design, data_root=data_root, groups=groups, progress=progress, **stride)
-        except ValueError as e:
-            raise InputError(str(e), args.spec) from None
-        results[name] = {**ev.to_dict(), "report": ev.report}
-        text.append(format_fold_protocol(name, ev))
+        for title, features in layouts:
+            try:
+                if name == "clips":
+                    folds = {} if args.folds is None else {"n_folds": args.folds}
+                    ev = leave_clips_out(design, data_root=data_root, groups=groups, progress=progress,
+                                         features=features, **folds, **stride)
+                else:
+                    ev = leave_one_subject_out(design, data_root=data_root, groups=groups, progress=progress,
+                                               features=features, **stride)
+            except ValueError as e:
+                raise InputError(str(e), args.spec) from None
+            key = name if features is None else f"{name}_old_design"
+            results[key] = {**ev.to_dict(), "report": ev.report}
+            text.append((f"{title}: " if title else "") + format_fold_protocol(name, ev))
+            text.append(format_flight_rows(ev, data_root))
     print(json.dumps(plain_json(results), indent=1) if args.json else "\n\n".join(text))
     return 0
+
+
+def _recognition(args: argparse.Namespace, spec, design, data_root: Path) -> tuple[dict, str]:
+    """The recognition report of the design's classifier (sliding recogniser) beside the old
+    design's (whole-body features, unit by unit), and the reliability plot in ``--out``."""
+    from ..classify import design_classifier
+    from ..classify.smoothing import smoothing_config
+    from ..evaluation.recognition import format_recognition, old_design_classifier, recognition_summary
+
+    new, _ = design_classifier(design)
+    old = old_design_classifier(design) if args.old_design else None
+    summary = recognition_summary(new, data_root, spec, smoothing_config(spec.parameters), old_classifier=old)
+    tables = summary.pop("tables")
+    text = "recognition as the performer feels it (the design's classifier on the clips in no spec, every tick):\n" \
+        + format_recognition(summary)
+    if args.out:
+        from ..outputs.eval_plots import plot_reliability
+
+        Path(args.out).mkdir(parents=True, exist_ok=True)
+        path = plot_reliability(tables, Path(args.out) / "reliability.png", title=f"{Path(args.spec).stem}: reliability")
+        print(f"wrote {path}", file=sys.stderr)
+    return summary, text
 
 
 def cmd_eval(args: argparse.Namespace) -> int:
@@ -80,7 +117,12 @@ def cmd_eval(args: argparse.Namespace) -> int:
         files = write_report(result, args.out)
         for f in files:
             print(f"wrote {f}", file=sys.stderr)
-    print(json.dumps(plain_json(result), indent=1, allow_nan=False) if args.json else format_table71(result))
+    if args.json:
+        print(json.dumps(plain_json(result), indent=1, allow_nan=False))
+    else:
+        from ..evaluation.recognition import format_runtime_recognition
+
+        print(format_table71(result) + "\n\n" + format_runtime_recognition(result))
     return 0
 
 
@@ -109,6 +151,14 @@ def register(sub) -> None:
     p.add_argument("--window-stride", type=int, metavar="N",
                    help="clips and loso: training windows of the clips other than the spec's, one every N frames "
                    "(default 10, creature_puppet.evaluation.classification.LOSO_WINDOW_STRIDE); larger is faster")
+    p.add_argument("--no-recognition", dest="recognition", action="store_false",
+                   help="spec: leave out the recognition report (the design's classifier with the runtime's sliding "
+                   "recogniser, every tick of the clips in no spec: walk + gesture, standing gestures, walks, runs, "
+                   "runs without a flight phase, latency, label switches per minute, expected calibration error)")
+    p.add_argument("--no-old-design", dest="old_design", action="store_false",
+                   help="leave out the old design (whole-body unit features; recognised unit by unit, unsmoothed) "
+                   "measured beside the new one in the same run")
+    p.add_argument("--out", metavar="DIR", help="spec: write the reliability plot (reliability.png) to DIR")
     p.add_argument("--json", action="store_true", help="print JSON (with every clip's unit labels)")
     add_data_root(p)
     p.set_defaults(func=cmd_classify_eval)

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from ..classify import NON_CYCLIC
 
-__all__ = ["format_evaluation", "format_fold_protocol", "format_spec_protocol"]
+__all__ = ["format_evaluation", "format_flight_rows", "format_fold_protocol", "format_spec_protocol", "runs_without_flight_files"]
 
 
 def format_evaluation(title: str, ev) -> str:
@@ -50,3 +50,32 @@ def format_fold_protocol(protocol: str, ev) -> str:
         f"protocol {what} ({len(r['folds'])} folds, {len(ev.clips)} clips; training "
         f"windows of the other clips one every {r['window_stride']} frames; {how}; {r['total_time_s']:.0f} s)", ev) \
         + "\nper fold (test group):\n" + "\n".join(fold_lines)
+
+
+def runs_without_flight_files(ev, data_root) -> set[str]:
+    """The clips of ``ev`` with truth ``run`` and no flight phase of their own (airborne fraction
+    below :data:`~creature_puppet.evaluation.recognition.NO_FLIGHT`)."""
+    from ..classify import airborne_fraction
+    from ..io.assets import resolve
+    from ..io.performer import read_performer
+    from .recognition import NO_FLIGHT
+
+    out = set()
+    for c in ev.clips:
+        if c["truth"] == "run" and airborne_fraction(read_performer(resolve(str(c["file"]), data_root))) < NO_FLIGHT:
+            out.add(str(c["file"]))
+    return out
+
+
+def format_flight_rows(ev, data_root) -> str:
+    """Two rows beside a protocol's totals: the runs without a flight phase on their own (acted
+    runs at walking speed: what their units are labelled), and the cyclic accuracy without them."""
+    flat = runs_without_flight_files(ev, data_root)
+    if not flat:
+        return "runs without a flight phase: none among the test clips"
+    sub = ev.subset(lambda c: str(c["file"]) in flat)
+    rest = ev.subset(lambda c: str(c["file"]) not in flat)
+    row = sub.confusion[sub.truths.index("run")]
+    got = ", ".join(f"{c} {n}" for c, n in zip(sub.classes, row, strict=True))
+    return (f"runs without a flight phase ({len(flat)} clips, {row.sum()} units): labelled {got}\n"
+            f"cyclic accuracy without them {rest.cyclic_accuracy():.3f}, non-cyclic {rest.recall(NON_CYCLIC):.3f}")

@@ -14,6 +14,11 @@
   latency's business), and the latency from each onset of a truth to the first tick whose label
   is it. This is the recogniser's own latency; the graph adds the wait for the end of the
   current vertex (``eval`` measures both together).
+* The old design (the thesis: each completed unit of L frames classified on its own, no
+  smoothing; :func:`unit_by_unit_clip`) is measured by the same code with ``design="units"``.
+* Runs without a flight phase (:func:`runs_without_flight`: acted runs at walking speed, both
+  feet never off the floor together on more than :data:`NO_FLIGHT` of the frames) are their own
+  row: a legs-and-pelvis classifier that calls them walks is seeing what they are.
 * :func:`unit_reliability`: the calibration of the unit probabilities (expected calibration
   error, reliability table; :func:`~creature_puppet.outputs.eval_plots.plot_reliability` draws it).
 * :func:`recognition_summary` / :func:`format_recognition`: all of it for one classifier.
@@ -29,6 +34,7 @@ import numpy as np
 
 from ..classify import transplant_arms
 from ..classify.classifier import MotionClassifier
+from ..classify.clips import airborne_fraction, classify_clip
 from ..classify.recogniser import recognise_clip
 from ..classify.reliability import Reliability, reliability
 from ..classify.smoothing import SmoothingConfig
@@ -56,6 +62,35 @@ LATENCY_PERFORMANCES: tuple[dict, ...] = (
         {"name": "byebye", "file": "human/bandai/dataset-1_byebye_angry_001.bvh"},
     ]},
 )  # fmt: skip
+
+
+#: Airborne fraction (both feet off the floor) below which a run clip has no flight phase of its own.
+NO_FLIGHT = 0.05
+#: The recognition designs :func:`sliding_recognition` measures: the sliding recogniser (the
+#: runtime's default) and the thesis's unit-by-unit one.
+DESIGNS = ("sliding", "units")
+
+
+def unit_by_unit_clip(classifier: MotionClassifier, motion: PerformerMotion) -> np.ndarray:
+    """The thesis's recogniser (:class:`~creature_puppet.runtime.stages.UnitRecogniser`) on
+    every tick of a clip: the label of the latest completed unit of L frames (unit ``k`` decides
+    at tick ``(k + 1) L - 1``), ``non_cyclic`` before the first; shape (n_ticks,), str."""
+    spec = classifier.features_
+    m = motion if abs(motion.fps - spec.fps) < 1e-9 else motion.resample(spec.fps)
+    L = int(spec.unit_frames)
+    units = np.asarray(classify_clip(classifier, motion), dtype=object)
+    out = np.full(m.n_frames, NON_CYCLIC, dtype=object)
+    for k, lab in enumerate(units):
+        out[(k + 1) * L - 1:(k + 2) * L - 1] = str(lab)
+    if units.size:
+        out[(units.size + 1) * L - 1:] = str(units[-1])
+    return out.astype(str)
+
+
+def runs_without_flight(motions: Sequence[tuple[PerformerMotion, str]]) -> set[str]:
+    """Names of the ``run`` clips of (motion, class) pairs whose :func:`~creature_puppet.classify.
+    airborne_fraction` is below :data:`NO_FLIGHT`."""
+    return {m.name for m, t in motions if t == "run" and airborne_fraction(m) < NO_FLIGHT}
 
 
 def _donor_arms(walker: np.ndarray, donor: np.ndarray, ratio: float) -> np.ndarray:
@@ -133,8 +168,11 @@ def sliding_recognition(
     config: SmoothingConfig | None = None,
     *,
     truth: Mapping[str, str] | None = None,
+    design: str = "sliding",
+    proba_out: list | None = None,
 ) -> dict[str, Any]:
-    """Run the sliding recogniser over clips with a per-frame truth and measure it.
+    """Run the sliding recogniser (or the old unit-by-unit design) over clips with a per-frame
+    truth and measure it.
 
     Parameters
     ----------
@@ -144,6 +182,10 @@ def sliding_recognition(
     config : the hop and smoothing (default ``SmoothingConfig()``).
     truth : performer label -> class (default :data:`~creature_puppet.evaluation.data.DEFAULT_TRUTH`,
         plus each class name to itself).
+    design : ``"sliding"`` (:func:`~creature_puppet.classify.recogniser.recognise_clip`) or
+        ``"units"`` (:func:`unit_by_unit_clip`; ``config`` unused).
+    proba_out : a list to append (smoothed probabilities (n, n_classes), class index (n,)) of
+        the scored ticks of each clip to (``"sliding"`` only), for a per-tick reliability.
 
     Returns
     -------
@@ -155,6 +197,8 @@ def sliding_recognition(
     non_cyclic, at onsets after the clip's start; None when there is none).
     """
     config = config or SmoothingConfig()
+    if design not in DESIGNS:
+        raise ValueError(f"design: expected one of {DESIGNS}, got {design!r}")
     classes = [str(c) for c in classifier.classes_]
     extra = {**{c: c for c in classes}, **(truth or {})}
 
@@ -168,10 +212,18 @@ def sliding_recognition(
     for m in clips:
         if m.labels is None:
             raise ValueError(f"clip {m.name!r}: needs a truth label per frame")
-        labels, _, _ = recognise_clip(classifier, m, config)
+        if design == "sliding":
+            labels, proba, _ = recognise_clip(classifier, m, config)
+        else:
+            labels, proba = unit_by_unit_clip(classifier, m), None
         fps = classifier.features_.fps
         tr = [truth_of(str(lab)) for lab in (m.labels if abs(m.fps - fps) < 1e-9 else m.resample(fps).labels)]
         tr = [t if t in classes else None for t in tr]
+        n = min(len(tr), labels.size)
+        labels, tr = labels[:n], tr[:n]
+        if proba_out is not None and proba is not None:
+            keep = [k for k in range(config.hop - 1, n) if tr[k] is not None]
+            proba_out.append((proba[keep], np.array([classes.index(tr[k]) for k in keep], dtype=np.int64)))
         rec = {"name": m.name, "ticks": 0, "hits": 0, "switches": 0, "minutes": 0.0, "latency": []}
         for a, b, t in _runs(tr):
             if t is None:
@@ -200,7 +252,8 @@ def sliding_recognition(
         per.append(rec)
     ratio = lambda h: h[0] / h[1] if h[1] else None  # noqa: E731
     return {
-        "config": config.to_dict(),
+        "design": design,
+        "config": config.to_dict() if design == "sliding" else None,
         "clips": per,
         "accuracy": {k: ratio(v) for k, v in hits.items()},
         "switches_per_minute": {k: ratio(v) for k, v in sw.items()},
@@ -222,8 +275,6 @@ def unit_reliability(classifier: MotionClassifier, clips: Sequence[tuple[Perform
                      n_bins: int = 10) -> Reliability:
     """Calibration of the classifier's unit probabilities (non-overlapping units, as
     ``classify-eval`` counts them) on clips of one known class each: (motion, class) pairs."""
-    from ..classify import classify_clip
-
     classes = [str(c) for c in classifier.classes_]
     P, y = [], []
     for m, t in clips:
@@ -235,15 +286,23 @@ def unit_reliability(classifier: MotionClassifier, clips: Sequence[tuple[Perform
 
 
 def recognition_summary(classifier: MotionClassifier, data_root: str | Path | None, spec: PuppetSpec | None = None,
-                        config: SmoothingConfig | None = None) -> dict[str, Any]:
-    """Every figure of the module docstring for one classifier (the design's, trained on ``spec``).
+                        config: SmoothingConfig | None = None, *,
+                        old_classifier: MotionClassifier | None = None) -> dict[str, Any]:
+    """Every figure of the module docstring for the design's classifier (trained on ``spec``),
+    recognised by the sliding recogniser, and for ``old_classifier`` (the old design's, e.g.
+    whole-body features) recognised unit by unit, on the same clips in one run.
 
     Returns
     -------
-    dict — ``walk_gesture`` and ``gestures`` (:func:`sliding_recognition` of the walk + gesture
-    set and of the standing gesture clips in no spec), ``latency`` (of
-    :data:`LATENCY_PERFORMANCES`), ``flicker`` (of the walks and runs in no spec),
-    ``reliability`` (unit probabilities on the held-out clips, :class:`Reliability` as a dict).
+    dict — ``"sliding"`` (and ``"units"`` with ``old_classifier``): per design
+    ``walk_gesture`` and ``gestures`` (:func:`sliding_recognition` of the walk + gesture set and
+    of the standing gesture clips in no spec), ``latency`` (of :data:`LATENCY_PERFORMANCES`),
+    ``walks``, ``runs`` (with a flight phase), ``runs_without_flight`` and ``flicker`` (all three
+    together: the walks and runs in no spec), ``reliability`` (the classifier's unit
+    probabilities on the held-out clips, :class:`Reliability` as a dict) and, for the sliding
+    recogniser, ``tick_reliability`` (its smoothed probabilities on every scored tick of the
+    walks, runs and gestures in no spec); and ``tables``: name -> :class:`Reliability` (for
+    :func:`~creature_puppet.outputs.eval_plots.plot_reliability`; not JSON).
     """
     from ..io.assets import resolve
     from ..io.performer import read_performer
@@ -258,30 +317,204 @@ def recognition_summary(classifier: MotionClassifier, data_root: str | Path | No
         m = read_performer(resolve(f, root), fps=fps)
         motions.append((PerformerMotion(m.positions, m.fps, name=f, labels=(t,) * m.n_frames), t))
     gestures = [m for m, t in motions if set(manifest.get(m.name, {}).get("labels") or []) & set(GESTURE_DONORS)]
-    cyclic = [m for m, t in motions if t != NON_CYCLIC]
-    return {
-        "walk_gesture": sliding_recognition(classifier, walk_gesture_clips(data_root, spec, fps=fps), config),
-        "gestures": sliding_recognition(classifier, gestures, config),
-        "latency": sliding_recognition(classifier, load_latency_performances(data_root, fps=fps), config),
-        "flicker": sliding_recognition(classifier, cyclic, config),
-        "reliability": unit_reliability(classifier, motions).to_dict(),
-    }
+    grounded = runs_without_flight(motions)
+    walks = [m for m, t in motions if t == "walk"]
+    runs = [m for m, t in motions if t == "run" and m.name not in grounded]
+    flat = [m for m, t in motions if m.name in grounded]
+    wg = walk_gesture_clips(data_root, spec, fps=fps)
+    perf = load_latency_performances(data_root, fps=fps)
+    out: dict[str, Any] = {"tables": {}}
+    for design, clf in (("sliding", classifier), ("units", old_classifier)):
+        if clf is None:
+            continue
+        go = lambda clips, d=design, c=clf, **kw: sliding_recognition(c, clips, config, design=d, **kw)  # noqa: E731
+        ticks: list = []
+        r = {
+            "walk_gesture": go(wg),
+            "gestures": go(gestures, proba_out=ticks),
+            "latency": go(perf),
+            "walks": go(walks, proba_out=ticks),
+            "runs": go(runs, proba_out=ticks),
+            "runs_without_flight": go(flat, proba_out=ticks),
+        }
+        r["flicker"] = _pooled_switches(r["walks"], r["runs"], r["runs_without_flight"])
+        rel = unit_reliability(clf, motions)
+        r["reliability"] = rel.to_dict()
+        out["tables"][f"{design}: unit probabilities"] = rel
+        if ticks:
+            trel = reliability(np.concatenate([p for p, _ in ticks]), np.concatenate([y for _, y in ticks]))
+            r["tick_reliability"] = trel.to_dict()
+            out["tables"][f"{design}: smoothed, per tick"] = trel
+        out[design] = r
+    return out
 
 
-def format_recognition(summary: Mapping[str, Any]) -> str:
-    """The figures of :func:`recognition_summary` as text lines."""
-    s = summary
-    f = lambda v: "-" if v is None else f"{v:.3f}"  # noqa: E731
-    lat = s["latency"]
-    return "\n".join([
-        f"walk + gesture: {f(s['walk_gesture']['accuracy']['cyclic'])} of the ticks walk "
-        f"({len(s['walk_gesture']['clips'])} clips)",
-        f"standing gestures: {f(s['gestures']['accuracy'][NON_CYCLIC])} of the ticks non_cyclic "
-        f"({len(s['gestures']['clips'])} clips)",
-        f"latency (recogniser): into a cyclic motion {lat['latency_enter']} frames, back to non_cyclic "
-        f"{lat['latency_exit']} frames (median over {lat['n_onsets']['enter']} and {lat['n_onsets']['exit']} onsets)",
-        f"label switches per minute inside one motion: walks and runs "
-        f"{f(s['flicker']['switches_per_minute']['cyclic'])} ({len(s['flicker']['clips'])} clips)",
-        f"unit probabilities: expected calibration error {s['reliability']['ece']:.3f} over "
-        f"{s['reliability']['n']} units",
-    ])
+def _pooled_switches(*results: Mapping[str, Any]) -> dict[str, Any]:
+    """Label switches per minute over the clips of several :func:`sliding_recognition` results."""
+    n = sum(c["switches"] for r in results for c in r["clips"])
+    minutes = sum(c["minutes"] for r in results for c in r["clips"])
+    return {"switches_per_minute": n / minutes if minutes else None, "switches": n, "minutes": minutes,
+            "n_clips": sum(len(r["clips"]) for r in results)}
+
+
+def _rows() -> list[tuple[str, Any, str]]:
+    """The rows of :func:`format_recognition`: (label, one design's results -> value, format)."""
+    acc = lambda key, k: (lambda r: r[key]["accuracy"][k])  # noqa: E731
+    return [
+        ("walk + gesture: ticks walk", acc("walk_gesture", "cyclic"), "{:.3f}"),
+        ("standing gestures: ticks non_cyclic", acc("gestures", NON_CYCLIC), "{:.3f}"),
+        ("walks in no spec: ticks walk", acc("walks", "cyclic"), "{:.3f}"),
+        ("runs in no spec: ticks run", acc("runs", "cyclic"), "{:.3f}"),
+        ("runs without a flight phase: ticks run", acc("runs_without_flight", "cyclic"), "{:.3f}"),
+        ("latency into a cyclic motion, frames (median)", lambda r: r["latency"]["latency_enter"], "{:g}"),
+        ("latency back to non_cyclic, frames (median)", lambda r: r["latency"]["latency_exit"], "{:g}"),
+        ("switches/min within one motion: walks", lambda r: r["walks"]["switches_per_minute"]["cyclic"], "{:.1f}"),
+        ("switches/min within one motion: runs", lambda r: r["runs"]["switches_per_minute"]["cyclic"], "{:.1f}"),
+        ("switches/min: runs without a flight phase",
+         lambda r: r["runs_without_flight"]["switches_per_minute"]["cyclic"], "{:.1f}"),
+        ("switches/min: all walks and runs", lambda r: r["flicker"]["switches_per_minute"], "{:.1f}"),
+        ("ECE, unit probabilities", lambda r: r["reliability"]["ece"], "{:.3f}"),
+        ("ECE, smoothed probabilities per tick", lambda r: (r.get("tick_reliability") or {}).get("ece"), "{:.3f}"),
+    ]
+
+
+DESIGN_TITLES = {"sliding": "sliding + smoothing (new)", "units": "unit by unit (old)"}
+
+
+def format_recognition(summary: Mapping[str, Any], titles: Mapping[str, str] | None = None) -> str:
+    """The figures of :func:`recognition_summary` as a text table, one column per design."""
+    titles = {**DESIGN_TITLES, **(titles or {})}
+    designs = [d for d in DESIGNS if d in summary]
+    rows = _rows()
+    w = max(len(r[0]) for r in rows)
+    cw = max(len(titles[d]) for d in designs)
+    lines = [" " * w + " | " + " | ".join(f"{titles[d]:>{cw}}" for d in designs)]
+    lines.append("-" * len(lines[0]))
+    for name, get, fmt in rows:
+        vals = []
+        for d in designs:
+            v = get(summary[d])
+            vals.append(f"{'-' if v is None else fmt.format(v):>{cw}}")
+        lines.append(f"{name:<{w}} | " + " | ".join(vals))
+    s = summary[designs[0]]
+    lines.append(f"({len(s['walk_gesture']['clips'])} walk + gesture clips, {len(s['gestures']['clips'])} gesture "
+                 f"clips, {len(s['walks']['clips'])} walks, {len(s['runs']['clips'])} runs and "
+                 f"{len(s['runs_without_flight']['clips'])} runs without a flight phase in no spec; latency over "
+                 f"{s['latency']['n_onsets']['enter']} + {s['latency']['n_onsets']['exit']} onsets of "
+                 f"{len(s['latency']['clips'])} joined performances, the recogniser alone)")
+    return "\n".join(lines)
+
+
+def stretch_switches(labels: Sequence[str], truth: Sequence[str | None], fps: float) -> dict[str, Any]:
+    """Label switches inside each stretch of one truth, counted from the first tick that has the
+    truth's label (reaching it is the latency's business), per minute.
+
+    Parameters
+    ----------
+    labels : the reported label per tick.
+    truth : the true class per tick (None: not scored).
+    fps : ticks per second.
+
+    Returns
+    -------
+    dict — per kind (``"cyclic"``, ``non_cyclic``): ``switches``, ``minutes``,
+    ``switches_per_minute`` (None without a stretch that reached its label).
+    """
+    lab = np.asarray(labels, dtype=str)
+    out = {k: {"switches": 0, "minutes": 0.0} for k in ("cyclic", NON_CYCLIC)}
+    for a, b, t in _runs(list(truth)):
+        if t is None:
+            continue
+        hit = np.flatnonzero(lab[a:b] == t)
+        if not hit.size:
+            continue
+        s = lab[a + hit[0]:b]
+        o = out[NON_CYCLIC if t == NON_CYCLIC else "cyclic"]
+        o["switches"] += int(np.sum(s[1:] != s[:-1]))
+        o["minutes"] += s.size / fps / 60.0
+    for o in out.values():
+        o["switches_per_minute"] = o["switches"] / o["minutes"] if o["minutes"] else None
+    return out
+
+
+def old_design_classifier(design) -> MotionClassifier:
+    """The old design's classifier of a loaded spec (:class:`~creature_puppet.design.DesignData`):
+    whole-body unit features (``UnitFeatureSpec(body="whole")``), trained as the design trains."""
+    from ..classify import UnitFeatureSpec, design_classifier
+
+    clf, _ = design_classifier(design, features=UnitFeatureSpec(body="whole"))
+    return clf
+
+
+def runtime_recognition(model, runs: Sequence[tuple[Any, Any]], old_classifier: MotionClassifier | None) -> dict:
+    """Latency and flicker of the runtime, the new design (the model's own runtime: legs-and-pelvis
+    features, sliding recogniser) beside the old one (``old_classifier``, unit by unit) on the
+    same clips, for ``eval``.
+
+    Parameters
+    ----------
+    model : PuppetModel — with a classifier and a graph.
+    runs : (clip, measured) pairs — a :class:`~.performances.LoadedClip` and the hybrid
+        method's :class:`~.measures.Measured` on it (its ``perf`` and per-tick ``truth``).
+    old_classifier : the old design's classifier (None: the new design only).
+
+    Returns
+    -------
+    dict — per design (``"sliding"``, ``"units"``): ``latency_enter`` / ``latency_exit``
+    (median frames from an onset after the clip's start to the classifier saying it *and*, for a
+    cyclic motion, the graph playing it; None without one), ``n_enter`` / ``n_exit``,
+    ``switches_per_minute`` (within one stretch of one truth: ``cyclic``, ``non_cyclic``).
+    """
+    from ..runtime import UnitRecogniser
+    from .methods import run_method
+    from .metrics import transition_latencies
+
+    g = model.graph
+    p = model.parameters
+    designs: dict[str, list] = {"sliding": [], "units": []}
+    for clip, ms in runs:
+        designs["sliding"].append((ms.perf, ms.truth))
+        if old_classifier is not None:
+            rec = UnitRecogniser(old_classifier, float(p.fps), int(p.unit_frames))
+            designs["units"].append((run_method(model, clip.motion, "hybrid", recogniser=rec), ms.truth))
+    out = {}
+    for name, perfs in designs.items():
+        if not perfs:
+            continue
+        enter, exit_, sw = [], [], {"cyclic": [0, 0.0], NON_CYCLIC: [0, 0.0]}
+        for perf, truth in perfs:
+            lab = np.array(perf.labels)
+            playing = g.motion[np.maximum(perf.vertices, 0)]
+            reached = {c: (lab == c) & (playing == k) for k, c in enumerate(g.motion_names)}
+            reached[NON_CYCLIC] = lab == NON_CYCLIC
+            for e in transition_latencies(list(truth), reached, grace=int(perf.fps)):
+                if e["from_start"] or e["latency_frames"] is None:
+                    continue
+                (exit_ if e["label"] == NON_CYCLIC else enter).append(e["latency_frames"])
+            s = stretch_switches(perf.labels, [t if t in reached else None for t in truth], perf.fps)
+            for k in sw:
+                sw[k][0] += s[k]["switches"]
+                sw[k][1] += s[k]["minutes"]
+        out[name] = {
+            "latency_enter": float(np.median(enter)) if enter else None, "n_enter": len(enter),
+            "latency_exit": float(np.median(exit_)) if exit_ else None, "n_exit": len(exit_),
+            "switches_per_minute": {k: (v[0] / v[1] if v[1] else None) for k, v in sw.items()},
+            "minutes": {k: v[1] for k, v in sw.items()},
+        }
+    return out
+
+
+def format_runtime_recognition(result: Mapping[str, Any]) -> str:
+    """Per spec of an ``eval`` result, :func:`runtime_recognition`'s figures of both designs."""
+    f = lambda v, fmt="{:g}": "-" if v is None else fmt.format(v)  # noqa: E731
+    lines = ["recognition in the runtime (hybrid; new: legs-and-pelvis features, sliding recogniser + smoothing; "
+             "old: whole-body features, unit by unit):",
+             f"  {'spec':<14} {'design':<8} {'into cyclic':>11} {'to non_cyclic':>13} {'switches/min cyclic':>20} "
+             f"{'non_cyclic':>10}"]
+    for name, s in result.get("specs", {}).items():
+        for d, r in (s.get("recognition") or {}).items():
+            sw = r["switches_per_minute"]
+            lines.append(f"  {name:<14} {'new' if d == 'sliding' else 'old':<8} {f(r['latency_enter']):>11} "
+                         f"{f(r['latency_exit']):>13} {f(sw['cyclic'], '{:.1f}'):>20} {f(sw[NON_CYCLIC], '{:.1f}'):>10}")
+    lines.append("  (latency: median frames from an onset to the label and, for a cyclic motion, the graph playing it)")
+    return "\n".join(lines)

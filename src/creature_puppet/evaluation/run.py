@@ -30,7 +30,10 @@ measured: :mod:`.measures`, the summaries: :mod:`.summary`):
 5. **Real time** — the runtime's own per-tick step time (everything but drawing); recognition
    latency: ticks from each onset of a cyclic truth to the first tick at which the classifier
    says it *and* the graph plays it, and from each onset of non-cyclic truth back to
-   ``non_cyclic``.
+   ``non_cyclic``. The same latency and the label switches per minute within one stretch of one
+   truth, for the runtime's recogniser (the new design: legs-and-pelvis features, sliding window,
+   smoothing) beside the old design's (whole-body features, unit by unit) on the same clips:
+   ``specs[name]["recognition"]`` (:func:`~.recognition.runtime_recognition`).
 6. **Human -> human** — for a humanoid character (:data:`HUMANOID_JOINT_MAPS`): cosine between the
    performer's and the character's upper arm, forearm, thigh and shank directions (both sides),
    each in its own body's facing frame.
@@ -51,6 +54,7 @@ from .data import load_manifest
 from .measures import Measured, Thresholds, measure
 from .methods import METHODS, run_method
 from .performances import DEFAULT_CLIPS, LoadedClip, load_clip, parse_clip
+from .recognition import old_design_classifier, runtime_recognition
 from .summary import aggregate, footfall_series, range_summary, timeline_series
 
 __all__ = ["DEFAULT_SPECS", "default_specs", "run_evaluation"]
@@ -71,6 +75,16 @@ def _load() -> list[float] | None:
     try:
         return [round(x, 2) for x in os.getloadavg()]
     except OSError:
+        return None
+
+
+def _old_classifier(spec, data_root):
+    """The old design's classifier for a spec (None if its design data cannot be loaded)."""
+    from ..assets import load_design_data
+
+    try:
+        return old_design_classifier(load_design_data(spec, data_root))
+    except (OSError, ValueError):
         return None
 
 
@@ -155,6 +169,10 @@ def run_evaluation(
                 footfall = footfall_series(ctx, clip, measured)
             say(f"  {c.name}: {clip.motion.n_frames} ticks")
         g = model.graph
+        recognition = None
+        if getattr(model, "classifier", None) is not None and g is not None:
+            say("  recognition: the old design (whole-body, unit by unit) beside the new ...")
+            recognition = runtime_recognition(model, per_method["hybrid"], _old_classifier(spec, data_root))
         result["specs"][ctx.name] = {
             "spec": spec_label,
             "character": model.design.get("character_file", model.character.name),
@@ -172,6 +190,7 @@ def run_evaluation(
             },
             "methods": {m: aggregate(ctx, m, runs, thr) for m, runs in per_method.items()},
             "clips": clip_out,
+            "recognition": recognition,
             "series": {"timeline": timeline, "footfall": footfall},
         }
         result["times_s"][ctx.name] = {"train": rounded(t_train, 2), "total": rounded(time.perf_counter() - t0, 2)}
