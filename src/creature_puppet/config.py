@@ -123,6 +123,10 @@ class Parameters:
     """decisions a new label must lead before it is reported"""
     smoothing_shrink: float = 0.05
     """share of the uniform distribution mixed into the classifier's probabilities before smoothing (its confidence for other performers than the designer is over-stated)"""
+    smoothing_hold: int = 15
+    """learned hold: once the performer has left a cyclic motion briefly and come back (a pause at a step), a later change away from it waits up to the longest such excursion, at most this many ticks (0: off)"""
+    smoothing_hold_memory: int = 150
+    """learned hold: ticks an excursion is remembered"""
 
 
 @dataclass(frozen=True)
@@ -253,9 +257,13 @@ def _parameters(table: dict, path: Path) -> Parameters:
             if not isinstance(v, int) or isinstance(v, bool) or v < 2:
                 raise InputError("must be an integer >= 2", path, field=key)
             kwargs[f.name] = v
-        elif f.name in ("recognition_hop", "smoothing_min_dwell"):
+        elif f.name in ("recognition_hop", "smoothing_min_dwell", "smoothing_hold_memory"):
             if not isinstance(v, int) or isinstance(v, bool) or v < 1:
                 raise InputError("must be an integer >= 1", path, field=key)
+            kwargs[f.name] = v
+        elif f.name == "smoothing_hold":
+            if not isinstance(v, int) or isinstance(v, bool) or v < 0:
+                raise InputError("must be an integer >= 0", path, field=key)
             kwargs[f.name] = v
         elif f.name == "smoothing":
             if v not in ("filter", "ema", "none"):

@@ -74,7 +74,7 @@ def test_filter_belief_is_a_distribution_with_a_floor():
 
 @pytest.mark.parametrize("bad", [dict(hop=0), dict(method="median"), dict(stay=1.0), dict(evidence=0.0),
                                  dict(min_dwell=0), dict(alpha=1.5), dict(cyclic_switch=0.0), dict(floor=0.6),
-                                 dict(shrink=1.0)])
+                                 dict(shrink=1.0), dict(hold=-1), dict(hold_memory=0)])
 def test_config_errors_name_the_field(bad):
     with pytest.raises(ValueError, match=next(iter(bad))):
         SmoothingConfig(**bad)
@@ -125,3 +125,20 @@ def test_spec_parameters_give_the_smoothing(tmp_path):
 def test_shrink_mixes_in_the_uniform_distribution():
     _, belief = smooth_sequence(WALK[None], SmoothingConfig(hop=1, method="none", shrink=0.3))
     assert np.allclose(belief[0], 0.7 * WALK + 0.1)
+
+
+def test_learned_hold_keeps_a_walk_through_pauses_like_the_earlier_ones():
+    # a hesitant walk: two 3-decision pauses, then a real stop
+    P = _seq((WALK, 10), (STAND, 3), (WALK, 10), (STAND, 3), (WALK, 10), (STAND, 12))
+    cfg = SmoothingConfig(hop=1, method="none", shrink=0.0, hold=15, hold_memory=150)
+    labels, _ = smooth_sequence(P, cfg, background=0)
+    assert np.all(labels[10:13] == 0)  # the first pause: nothing learned yet
+    assert np.all(labels[13:36] == 2)  # the second is held (3 decisions <= the first's 3 + 1)
+    assert np.all(labels[36 + 4:] == 0) and labels[36 + 3] == 2  # the stop: reported after 3 + 1 + 1
+    plain, _ = smooth_sequence(P, SmoothingConfig(hop=1, method="none", shrink=0.0, hold=0), background=0)
+    assert np.sum(plain[1:] != plain[:-1]) == 5 and np.sum(labels[1:] != labels[:-1]) == 3
+    # never longer than `hold` ticks, and a performer who never paused is not held
+    capped, _ = smooth_sequence(_seq((WALK, 10), (STAND, 30), (WALK, 10), (STAND, 30)),
+                                SmoothingConfig(hop=1, method="none", shrink=0.0, hold=5), background=0)
+    assert np.flatnonzero(capped[50:] == 0)[0] == 5
+    assert np.flatnonzero(capped == 0)[0] == 10

@@ -143,3 +143,17 @@ def test_recognition_summary_new_design_beside_the_old(data_root, fox):
     assert 0 <= new["tick_reliability"]["ece"] < 0.2 and "tick_reliability" not in unit
     text = format_recognition(s)
     assert "unit by unit (old)" in text and "runs without a flight phase" in text
+
+
+def test_learned_hold_keeps_a_hesitant_walk_walking_and_a_normal_stop_as_fast(data_root, fox):
+    _, clf = fox
+    # dataset-1's "not confident" walk pauses at each step (hands at the chest)
+    hesitant = load_clip("human/bandai/dataset-1_walk_not-confident_001.bvh", data_root).motion
+    on = sliding_recognition(clf, [hesitant])
+    off = sliding_recognition(clf, [hesitant], SmoothingConfig(hold=0))
+    # measured 32 switches without the hold (about 2 per step), 6 with it; ticks walk 0.647 -> 0.927
+    assert on["clips"][0]["switches"] <= off["clips"][0]["switches"] / 3
+    assert on["accuracy"]["cyclic"] > off["accuracy"]["cyclic"]
+    perfs = load_latency_performances(data_root)
+    a, b = sliding_recognition(clf, perfs), sliding_recognition(clf, perfs, SmoothingConfig(hold=0))
+    assert a["latency_exit"] == b["latency_exit"] and a["latency_enter"] == b["latency_enter"]

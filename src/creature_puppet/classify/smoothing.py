@@ -26,7 +26,22 @@ Bandai dataset-2 and CMU / test: dataset-1) without, 0.003 / 0.018 with ``shrink
 value chosen on the validation clips (0.1: 0.028 / 0.047).
 
 then, for every method, a minimum dwell: a new label is reported only once it has been the most
-probable for ``min_dwell`` consecutive decisions (1: at once).
+probable for ``min_dwell`` consecutive decisions (1: at once); and last a **learned hold**
+(``hold``, ``hold_memory``; needs the background class): an *excursion* is a run of another label
+between two runs of one cyclic label (a hesitant walk that pauses at each step: walk, non_cyclic
+for a few frames, walk again). Once the performer has made excursions from the cyclic label in
+the last ``hold_memory`` ticks, a new change away from it is reported only after it has lasted
+longer than the longest of them plus a margin of one decision, and at most ``hold`` ticks. A
+performer who has never paused is not held at all, so a normal walk stops as fast as before.
+Measured on the walks and runs of the shared data in no spec with the Fox design: label switches
+per minute within one motion 12.5 -> 4.3 (hold 15, memory 150; 4.0 with memory 300, 3.5 with
+hold 24 and memory 300), latency on the joined performances unchanged (into a cyclic motion 8,
+back to non_cyclic 8 frames), the walk + gesture set 0.946 -> 0.967 walk. The price: a performer
+who paused within the memory waits up to ``hold`` ticks longer for the creature to stop. (A separate "are the legs in a cycle" decision, the autocorrelation of
+the feet's separation in the hips' facing over the last 1.5 s at lags of 8-40 frames, held the
+cyclic label as well (5.0 switches per minute at a correlation above 0.5) but delayed the way
+back to non_cyclic from 8 to 15 frames (2 s window: 24): a stopped walk stays periodic over the
+window. Not adopted.)
 
 All state is a few arrays of n_classes; one :meth:`ClassSmoother.update` costs a few microseconds.
 """
@@ -62,6 +77,9 @@ class SmoothingConfig:
     cyclic_switch : float — ``"filter"``: weight, against a change to the background class, of
         a direct change from one cyclic class to another (1: every change alike; < 1: a walk
         turns into a run less readily than it stops). Needs the smoother's ``background``.
+    hold : int — the learned hold's longest delay of a change away from a cyclic label, ticks
+        (0: no hold). Needs the smoother's ``background``.
+    hold_memory : int — how long an excursion is remembered, ticks.
     """
 
     hop: int = 3
@@ -74,6 +92,8 @@ class SmoothingConfig:
     min_dwell: int = 1
     cyclic_switch: float = 0.05
     shrink: float = 0.05
+    hold: int = 15
+    hold_memory: int = 150
 
     def __post_init__(self) -> None:
         if not (isinstance(self.hop, (int, np.integer)) and self.hop >= 1):
@@ -96,6 +116,10 @@ class SmoothingConfig:
             raise ValueError(f"shrink: expected a number in [0, 1), got {self.shrink!r}")
         if not self.cyclic_switch > 0:
             raise ValueError(f"cyclic_switch: must be positive, got {self.cyclic_switch!r}")
+        if not (isinstance(self.hold, (int, np.integer)) and self.hold >= 0):
+            raise ValueError(f"hold: expected an integer >= 0, got {self.hold!r}")
+        if not (isinstance(self.hold_memory, (int, np.integer)) and self.hold_memory >= 1):
+            raise ValueError(f"hold_memory: expected an integer >= 1, got {self.hold_memory!r}")
 
     def to_dict(self) -> dict:
         """Plain data (for the model file's JSON)."""
@@ -106,7 +130,8 @@ def smoothing_config(params: object) -> SmoothingConfig:
     """The :class:`SmoothingConfig` of a spec's ``[parameters]`` (a
     :class:`creature_puppet.config.Parameters`: ``recognition_hop``, ``smoothing``,
     ``smoothing_stay``, ``smoothing_stay_cyclic``, ``smoothing_evidence``, ``smoothing_cyclic_switch``,
-    ``smoothing_min_dwell``, ``smoothing_shrink``; missing ones take the defaults)."""
+    ``smoothing_min_dwell``, ``smoothing_shrink``, ``smoothing_hold``, ``smoothing_hold_memory``;
+    missing ones take the defaults)."""
     d = SmoothingConfig()
     return SmoothingConfig(
         hop=int(getattr(params, "recognition_hop", d.hop)),
@@ -117,6 +142,8 @@ def smoothing_config(params: object) -> SmoothingConfig:
         cyclic_switch=float(getattr(params, "smoothing_cyclic_switch", d.cyclic_switch)),
         min_dwell=int(getattr(params, "smoothing_min_dwell", d.min_dwell)),
         shrink=float(getattr(params, "smoothing_shrink", d.shrink)),
+        hold=int(getattr(params, "smoothing_hold", d.hold)),
+        hold_memory=int(getattr(params, "smoothing_hold_memory", d.hold_memory)),
     )
 
 
@@ -134,6 +161,7 @@ class ClassSmoother:
     ----------
     belief : ndarray of shape (n_classes,) — the smoothed probabilities after the last update.
     label : int — the reported class index (-1 before the first update).
+    inner : int — the label before the learned hold (``label`` without it).
     """
 
     def __init__(self, n_classes: int, config: SmoothingConfig | None = None, background: int | None = None):
@@ -155,6 +183,7 @@ class ClassSmoother:
         np.fill_diagonal(w, 0.0)
         self._T = (1.0 - stay)[:, None] * w / w.sum(axis=1, keepdims=True)
         np.fill_diagonal(self._T, stay)
+        self.background = background
         self.belief = np.full(self.n_classes, 1.0 / self.n_classes)
         self.reset()
 
@@ -162,9 +191,16 @@ class ClassSmoother:
         """Forget the past: uniform belief, no label."""
         self.belief[:] = 1.0 / self.n_classes
         self.label = -1
+        self.inner = -1
         self._candidate = -1
         self._count = 0
         self._first = True
+        # learned hold: decisions seen, the inner label's current and previous runs, excursions
+        self._k = 0
+        self._run = (-1, 0)  # (label, decisions)
+        self._prev_run = -1
+        self._excursions: list[tuple[int, int]] = []  # (decision it ended at, length in decisions)
+        self._held = -1
 
     def update(self, proba: np.ndarray) -> tuple[int, np.ndarray]:
         """Take one decision's class probabilities, shape (n_classes,); return the reported class
@@ -200,7 +236,32 @@ class ClassSmoother:
             if self._count >= c.min_dwell:
                 self.label = top
                 self._candidate, self._count = -1, 0
+        if c.hold > 0 and self.background is not None:
+            self._hold()
         return self.label, b
+
+    def _hold(self) -> None:
+        """The learned hold (module docstring): ``self.label`` is the inner label on entry."""
+        c, bg = self.config, self.background
+        inner, held = self.label, self._held
+        self.inner = inner
+        self._k += 1
+        lab, n = self._run
+        if inner == lab:
+            self._run = (lab, n + 1)
+        else:
+            # the run of `lab` ended: an excursion if it lies between two runs of one cyclic label
+            if lab >= 0 and self._prev_run == inner and inner != bg:
+                self._excursions.append((self._k, n))
+            self._prev_run = lab
+            self._run = (inner, 1)
+        memory = max(1, c.hold_memory // c.hop)
+        self._excursions = [e for e in self._excursions if self._k - e[0] <= memory]
+        if held >= 0 and held != bg and inner != held and self._excursions:
+            longest = max(n for _, n in self._excursions) + 1  # a margin of one decision
+            if self._run[1] <= min(longest, c.hold // c.hop):
+                self.label = held
+        self._held = self.label
 
 
 def smooth_sequence(proba: np.ndarray, config: SmoothingConfig | None = None,
