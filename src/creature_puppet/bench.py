@@ -24,8 +24,9 @@ DEFAULT_INPUT = "human/cmu/cmu_06_01_walk.bvh"
 
 def _breakdown(perfs: list[Performance], recognised_every: int) -> dict[str, float]:
     """Median microseconds per tick of each runtime stage (:attr:`Puppeteer.STAGES`), as the
-    ticks themselves timed them; the recogniser's median over the ticks that classified a unit
-    (every ``recognised_every``-th tick), as ``recognise_per_unit``."""
+    ticks themselves timed them; the recogniser's over every tick (``recognise``) and over the
+    ticks that classified the sliding window (every ``recognised_every``-th tick, the spec's
+    ``recognition_hop``), as ``recognise_per_decision``."""
     import numpy as np
 
     from .runtime.puppeteer import Puppeteer
@@ -36,8 +37,9 @@ def _breakdown(perfs: list[Performance], recognised_every: int) -> dict[str, flo
         if name == "recognise":
             idx = np.arange(recognised_every - 1, perfs[0].n_ticks, recognised_every)
             per_unit = np.concatenate([p.stage_s[idx, k] for p in perfs])
+            out[name] = round(float(np.median(st[:, k])) * 1e6, 2)
             if per_unit.size:
-                out["recognise_per_unit"] = round(float(np.median(per_unit)) * 1e6, 2)
+                out["recognise_per_decision"] = round(float(np.median(per_unit)) * 1e6, 2)
             continue
         out[name] = round(float(np.median(st[:, k])) * 1e6, 2)
     return out
@@ -82,7 +84,7 @@ def run_bench(spec: str | Path = DEFAULT_SPEC, *, input_clip: str | Path = DEFAU
         "step_ms_p99": round(float(np.percentile(s, 99)) * 1e3, 4),
         "step_ms_max": round(float(s.max()) * 1e3, 4),
         "frames_per_second": round(1.0 / float(np.mean(s)), 1),
-        "step_breakdown_us": _breakdown(perfs, model.parameters.unit_frames),
+        "step_breakdown_us": _breakdown(perfs, model.parameters.recognition_hop),
         "design_s": {k.removesuffix("_s"): round(v, 3) for k, v in times.items()},
         "train_wall_s": round(train_s, 3),
         "model_bytes": int(size),

@@ -275,3 +275,26 @@ def test_classify_eval_json_and_bad_input(capsys, data_root):
     assert code == 2 and "--folds" in err
     code, _, err = run(capsys, "classify-eval", fox, "--data-root", EXAMPLES)
     assert code == 2 and "MANIFEST.json" in err
+
+
+def test_classify_eval_spec_protocol_prints_the_old_design_beside_on_a_few_clips(capsys, few_clips_root):
+    code, out, _ = run(capsys, "classify-eval", EXAMPLES / "fox.toml", "--protocol", "spec", "--no-recognition",
+                       "--data-root", few_clips_root)
+    assert code == 0 and out.count("protocol spec: trained on the spec's clips only") == 2
+    assert "old design (whole-body features): protocol spec" in out
+    # the one run of the few clips, CMU 02_03's jog, has its flight phase
+    assert out.count("runs without a flight phase: none among the test clips") == 2
+    assert "recognition as the performer feels it" not in out
+
+
+@pytest.mark.slow
+def test_classify_eval_recognition_report_and_reliability_plot(capsys, data_root, tmp_path):
+    code, out, err = run(capsys, "classify-eval", EXAMPLES / "fox.toml", "--protocol", "spec", "--out", tmp_path,
+                         "--data-root", data_root)
+    assert code == 0 and (tmp_path / "reliability.png").stat().st_size > 1000
+    table = out.split("recognition as the performer feels it")[1]
+    assert "sliding + smoothing (new)" in table and "unit by unit (old)" in table
+    row = next(line for line in table.splitlines() if line.startswith("walk + gesture: ticks walk"))
+    new, old = (float(v) for v in row.split("|")[1:])
+    assert new >= 0.90 > old  # measured 0.967 / 0.495
+    assert "runs without a flight phase (10 clips" in out

@@ -109,6 +109,19 @@ def _spec_section(name: str, s: dict, plots: dict[str, str]) -> list[str]:
         L.append("")
         L += _table(["truth \\ label"] + r["classes"], [[t] + list(c) for t, c in zip(r["truths"], r["confusion"], strict=True)])
         L.append("")
+    rd = s.get("recognition")
+    if rd:
+        L.append("Recognition in the runtime, the new design (legs-and-pelvis features, sliding recogniser with "
+                 "smoothing) beside the old (whole-body features, unit by unit), same clips, same run (latency: "
+                 "median frames from an onset to the label and, for a cyclic motion, the graph playing it; switches "
+                 "per minute within one stretch of one truth):")
+        L.append("")
+        L += _table(["design", "latency into cyclic", "latency to non_cyclic", "switches/min cyclic",
+                     "switches/min non_cyclic"],
+                    [["new" if d == "sliding" else "old", _v(r["latency_enter"], 1), _v(r["latency_exit"], 1),
+                      _v(r["switches_per_minute"]["cyclic"], 1), _v(r["switches_per_minute"]["non_cyclic"], 1)]
+                     for d, r in rd.items()])
+        L.append("")
     L.append("Per performance (pose-only / designed-only / hybrid; gait errors against the nearest designed gait):")
     L.append("")
     rows = []
