@@ -29,6 +29,7 @@ def test_report_files(small_run):
         assert f"plots/{name}" in md
     table = format_table71(result)
     assert table in md
+    assert "Recognition in the runtime, the new design" in md
     assert len(table.splitlines()) >= 2 + len(ROWS)
 
 
@@ -54,3 +55,14 @@ def test_a_saved_model_is_evaluated_against_the_spec_it_holds(fox_model_path, da
     s = r["specs"]["fox"]
     assert s["spec"] == str(path) and s["methods"]["hybrid"]["continuity"]["pops_without_limiter"] is None
     assert s["methods"]["hybrid"]["recognition"]["unit_accuracy"] >= 0.9
+
+
+def test_runtime_recognition_of_the_new_and_the_old_design(small_run):
+    result, _ = small_run
+    rec = result["specs"]["fox"]["recognition"]
+    assert set(rec) == {"sliding", "units"}
+    for r in rec.values():
+        assert r["n_exit"] == 0  # a walk and a wave: no onset after a clip's start
+        assert r["minutes"]["cyclic"] > 0 and r["switches_per_minute"]["cyclic"] is not None
+    # the walk holds once reached: no flicker within it, new design and old
+    assert rec["sliding"]["switches_per_minute"]["cyclic"] <= 2.0
