@@ -111,7 +111,7 @@ def plot_class_timeline(path: str | Path, truth: Sequence[str], labels: Mapping[
     Parameters
     ----------
     truth : (n_ticks,) truth class per tick (``"?"`` where open).
-    labels : method -> (n_ticks,) label of the latest completed unit.
+    labels : method -> (n_ticks,) the recogniser's label at each tick.
     classes : the classes, for the colours.
     """
     plt = _plt()

@@ -8,8 +8,10 @@ baselines, a live loop):
    ring buffer of the latest frames (metres), with the performer's height and stage origin.
 2. a pose source — :class:`PoseStage` (pose features -> the model's pose mapping -> clamp to the
    DOF ranges) or :class:`ConstantPose` (a fixed pose; the designed-only baseline).
-3. a recogniser — :class:`UnitRecogniser` (the motion classifier on every completed unit of L
-   frames); anything with ``window_frames``, ``labels``, ``reset()`` and
+3. a recogniser — by default the sliding one,
+   :class:`creature_puppet.classify.recogniser.SlidingRecogniser` (the last L frames every
+   ``recognition_hop`` ticks, smoothed over time); :class:`UnitRecogniser` (the motion
+   classifier on every completed unit of L frames, the thesis's design); anything with ``window_frames``, ``labels``, ``reset()`` and
    ``update(window, height_m) -> (label, proba) | None`` can take its place.
 4. :class:`GraphPlayer` — walks the motion graph toward the recognised cyclic motion.
 5. :class:`Compositor` — per-DOF cross-fade between the graph and the pose source, clamp to the
