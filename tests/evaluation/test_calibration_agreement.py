@@ -59,3 +59,11 @@ def test_classify_and_run_agree_on_the_demo_performance():
     assert units.size == 45
     assert list(ticks) == list(live) and list(units) == list(live_units)
     assert {"walk", NON_CYCLIC} <= set(units)  # both decisions are exercised
+    # the walk with a raised arm keeps walking (measured 0.944 of its ticks; the rest: the way in)
+    perf = demo_performer()
+    truth = np.asarray(perf.labels[config_hop(model) - 1:][: live.size])
+    assert np.mean(live[truth == "walk_raise_arm"] == "walk") >= 0.9
+
+
+def config_hop(model):
+    return smoothing_config(model.parameters).hop
