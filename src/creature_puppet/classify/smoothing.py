@@ -37,7 +37,10 @@ Measured on the walks and runs of the shared data in no spec with the Fox design
 per minute within one motion 12.5 -> 4.3 (hold 15, memory 150; 4.0 with memory 300, 3.5 with
 hold 24 and memory 300), latency on the joined performances unchanged (into a cyclic motion 8,
 back to non_cyclic 8 frames), the walk + gesture set 0.946 -> 0.967 walk. The price: a performer
-who paused within the memory waits up to ``hold`` ticks longer for the creature to stop. (A separate "are the legs in a cycle" decision, the autocorrelation of
+who paused within the memory waits up to ``hold`` ticks longer for the creature to stop: on
+``eval``'s joined performances the median way back to non_cyclic stays 11 frames, but one exit
+(a run taken for a walk with dips, then a bow) takes 30 frames instead of 15. Shorter holds
+flicker more (hold 9: 5.9 switches per minute, hold 6: 7.7). (A separate "are the legs in a cycle" decision, the autocorrelation of
 the feet's separation in the hips' facing over the last 1.5 s at lags of 8-40 frames, held the
 cyclic label as well (5.0 switches per minute at a correlation above 0.5) but delayed the way
 back to non_cyclic from 8 to 15 frames (2 s window: 24): a stopped walk stays periodic over the
