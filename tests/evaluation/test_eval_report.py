@@ -51,10 +51,11 @@ def test_the_numbers_separate_the_methods(small_run):
 
 def test_a_saved_model_is_evaluated_against_the_spec_it_holds(fox_model_path, data_root):
     path = fox_model_path  # the session's Fox model, saved once (tests/conftest.py)
-    r = run_evaluation([path], CLIPS[1:], data_root=data_root, without_limiter=False)
+    r = run_evaluation([path], CLIPS[1:], data_root=data_root, without_limiter=False, old_design=False)
     s = r["specs"]["fox"]
     assert s["spec"] == str(path) and s["methods"]["hybrid"]["continuity"]["pops_without_limiter"] is None
     assert s["methods"]["hybrid"]["recognition"]["unit_accuracy"] >= 0.9
+    assert set(s["recognition"]) == {"sliding"}  # old_design=False: the new design only
 
 
 def test_runtime_recognition_of_the_new_and_the_old_design(small_run):

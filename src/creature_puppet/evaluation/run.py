@@ -96,6 +96,7 @@ def run_evaluation(
     out_dir: str | Path | None = None,
     thresholds: Thresholds | None = None,
     without_limiter: bool = True,
+    old_design: bool = True,
     progress: Callable[[str], None] | None = None,
 ) -> dict:
     """Evaluate pose-only, designed-only and hybrid puppetry on the same performances and characters.
@@ -113,6 +114,9 @@ def run_evaluation(
     thresholds : the Y/N thresholds (default :class:`Thresholds`).
     without_limiter : also run every method without the runtime's step limiter, to count the
         pops it removes (doubles the runtime cost).
+    old_design : also train the old design's classifier (whole-body features) and run the hybrid
+        with it unit by unit, for ``specs[name]["recognition"]["units"]`` (one more fit per spec
+        and one more run per clip).
     progress : called with a line of text per spec and clip.
 
     Returns
@@ -172,7 +176,8 @@ def run_evaluation(
         recognition = None
         if getattr(model, "classifier", None) is not None and g is not None:
             say("  recognition: the old design (whole-body, unit by unit) beside the new ...")
-            recognition = runtime_recognition(model, per_method["hybrid"], _old_classifier(spec, data_root))
+            old = _old_classifier(spec, data_root) if old_design else None
+            recognition = runtime_recognition(model, per_method["hybrid"], old)
         result["specs"][ctx.name] = {
             "spec": spec_label,
             "character": model.design.get("character_file", model.character.name),
