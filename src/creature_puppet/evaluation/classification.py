@@ -24,10 +24,10 @@ Three protocols measure the classifier on the shared data:
 Measured on the Fox spec (``creature-puppet classify-eval examples/fox.toml``; units of the cyclic
 clips labelled with their motion / units of the non-cyclic clips labelled ``non_cyclic``), the
 default legs-and-pelvis units beside the first design's whole-body ones in the same run: spec
-0.858 / 0.987 against 0.861 / 0.999 (201 clips), leave one subject out 0.970 / 0.986 against
+0.858 / 0.987 against 0.861 / 0.999 (201 clips), clip folds 0.986 / 0.990 against 0.982 /
+0.995 (212 clips), leave one subject out 0.970 / 0.986 against
 0.924 / 0.997 (212 clips, six folds; without the ten runs that have no flight phase 0.982 /
-0.986 against 0.935 / 0.997). What follows was measured on the whole-body units (clip folds
-0.981 / 0.995): the subject folds miss what no other subject shows: most
+0.986 against 0.935 / 0.997). What follows was measured on the whole-body units: the subject folds miss what no other subject shows: most
 of their 141 missed cyclic units are in a few clips of acted styles: dataset-1's hesitant
 "not-confident" walk at 0.47 m/s, hands held at the chest (39 of its 48 units labelled
 non_cyclic, 5 run) and its other take, hunched (12 of 17 labelled run), Bandai dataset-2's
