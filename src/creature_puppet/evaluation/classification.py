@@ -27,15 +27,16 @@ default legs-and-pelvis units beside the first design's whole-body ones in the s
 0.858 / 0.987 against 0.861 / 0.999 (201 clips), clip folds 0.986 / 0.990 against 0.982 /
 0.995 (212 clips), leave one subject out 0.970 / 0.986 against
 0.924 / 0.997 (212 clips, six folds; without the ten runs that have no flight phase 0.982 /
-0.986 against 0.935 / 0.997). What follows was measured on the whole-body units: the subject folds miss what no other subject shows: most
-of their 141 missed cyclic units are in a few clips of acted styles: dataset-1's hesitant
+0.986 against 0.935 / 0.997). What follows was measured on the whole-body units: the subject
+folds miss what no other subject shows: most of their 141 missed cyclic units are in a few clips of acted styles: dataset-1's hesitant
 "not-confident" walk at 0.47 m/s, hands held at the chest (39 of its 48 units labelled
 non_cyclic, 5 run) and its other take, hunched (12 of 17 labelled run), Bandai dataset-2's
 "elderly" runs, grounded and at walking speed, a walk's motion (30 units labelled walk), and
 dataset-1's bouncy "musical" and "happy" walks (partly labelled run). In the clip folds, where
 the other take of each style is trained on, the hesitant walk is recognised. The misses are
 whole stretches of a clip, not scattered units: smoothing the labels over a few units would not
-recover them.
+recover them. (With the legs-and-pelvis units the hesitant walk's misses are its pauses at each
+step, which the runtime's learned hold bridges: :mod:`creature_puppet.classify.smoothing`.)
 """
 
 from __future__ import annotations
