@@ -4,7 +4,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 
@@ -29,14 +28,18 @@ def _protocols(args: argparse.Namespace) -> tuple[tuple[str, ...], list[str] | N
 
 
 def cmd_classify_eval(args: argparse.Namespace) -> int:
-    from ..assets import default_data_root, load_design_data
-    from ..classify import UnitFeatureSpec
+    import json
+
+    from ..assets import load_design_data
     from ..config import load_spec
     from ..core.errors import InputError
     from ..evaluation.classification import evaluate_classifier, leave_clips_out, leave_one_subject_out
-    from ..evaluation.classify_report import format_flight_rows, format_fold_protocol, format_spec_protocol
+    from ..evaluation.classify_report import format_fold_protocol, format_spec_protocol
     from ..evaluation.data import heldout_clips
+    from ..io.assets import default_data_root
     from ..io.files import plain_json
+    from ..classify import UnitFeatureSpec  # noqa: I001  (kept apart: the old design beside the new)
+    from ..evaluation.classify_report import format_flight_rows
 
     data_root = Path(args.data_root) if args.data_root else default_data_root()
     if not (data_root / "MANIFEST.json").is_file():
@@ -108,6 +111,8 @@ def _recognition(args: argparse.Namespace, spec, design, data_root: Path) -> tup
 
 
 def cmd_eval(args: argparse.Namespace) -> int:
+    import json
+
     from ..evaluation import format_table71, run_evaluation, write_report
     from ..io.files import plain_json
 
