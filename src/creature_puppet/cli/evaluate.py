@@ -31,15 +31,14 @@ def cmd_classify_eval(args: argparse.Namespace) -> int:
     import json
 
     from ..assets import load_design_data
+    from ..classify import UnitFeatureSpec
     from ..config import load_spec
     from ..core.errors import InputError
     from ..evaluation.classification import evaluate_classifier, leave_clips_out, leave_one_subject_out
-    from ..evaluation.classify_report import format_fold_protocol, format_spec_protocol
+    from ..evaluation.classify_report import format_flight_rows, format_fold_protocol, format_spec_protocol
     from ..evaluation.data import heldout_clips
     from ..io.assets import default_data_root
     from ..io.files import plain_json
-    from ..classify import UnitFeatureSpec  # noqa: I001  (kept apart: the old design beside the new)
-    from ..evaluation.classify_report import format_flight_rows
 
     data_root = Path(args.data_root) if args.data_root else default_data_root()
     if not (data_root / "MANIFEST.json").is_file():
