@@ -5,8 +5,8 @@ Measures (per method and character; every number is in the result, the threshold
 :class:`~.measures.Thresholds`; what each clip is measured against: :mod:`.context`, one run
 measured: :mod:`.measures`, the summaries: :mod:`.summary`):
 
-1. **Recognition** — the label of every completed unit (the runtime classifies after each L
-   ticks) against the truth of its frames (units whose frames disagree are left out): unit
+1. **Recognition** — the runtime's label at the last tick of every unit of L ticks (the
+   sliding recogniser decides every ``recognition_hop`` ticks) against the truth of its frames (units whose frames disagree are left out): unit
    accuracy, cyclic accuracy, confusion matrix. Pose-only does not classify.
 2. **Natural character style** — in every *gait window* (a run of cyclic truth, from 2 L ticks +
    the fade after its start, at least two designed cycles long): the feet's stance from
@@ -30,7 +30,10 @@ measured: :mod:`.measures`, the summaries: :mod:`.summary`):
 5. **Real time** — the runtime's own per-tick step time (everything but drawing); recognition
    latency: ticks from each onset of a cyclic truth to the first tick at which the classifier
    says it *and* the graph plays it, and from each onset of non-cyclic truth back to
-   ``non_cyclic``.
+   ``non_cyclic``. The same latency and the label switches per minute within one stretch of one
+   truth, for the runtime's recogniser (the new design: legs-and-pelvis features, sliding window,
+   smoothing) beside the old design's (whole-body features, unit by unit) on the same clips:
+   ``specs[name]["recognition"]`` (:func:`~.recognition.runtime_recognition`).
 6. **Human -> human** — for a humanoid character (:data:`HUMANOID_JOINT_MAPS`): cosine between the
    performer's and the character's upper arm, forearm, thigh and shank directions (both sides),
    each in its own body's facing frame.
@@ -52,6 +55,7 @@ from .mapping_report import gesture_peaks, peak_summary
 from .measures import Measured, Thresholds, measure
 from .methods import METHODS, run_method
 from .performances import DEFAULT_CLIPS, LoadedClip, load_clip, parse_clip
+from .recognition import old_design_classifier, runtime_recognition
 from .summary import aggregate, footfall_series, range_summary, timeline_series
 
 __all__ = ["DEFAULT_SPECS", "default_specs", "run_evaluation"]
@@ -75,6 +79,16 @@ def _load() -> list[float] | None:
         return None
 
 
+def _old_classifier(spec, data_root):
+    """The old design's classifier for a spec (None if its design data cannot be loaded)."""
+    from ..assets import load_design_data
+
+    try:
+        return old_design_classifier(load_design_data(spec, data_root))
+    except (OSError, ValueError):
+        return None
+
+
 def run_evaluation(
     specs: Sequence[str | Path] | None = None,
     clips: Sequence[Any] | None = None,
@@ -83,6 +97,7 @@ def run_evaluation(
     out_dir: str | Path | None = None,
     thresholds: Thresholds | None = None,
     without_limiter: bool = True,
+    old_design: bool = True,
     progress: Callable[[str], None] | None = None,
 ) -> dict:
     """Evaluate pose-only, designed-only and hybrid puppetry on the same performances and characters.
@@ -100,6 +115,9 @@ def run_evaluation(
     thresholds : the Y/N thresholds (default :class:`Thresholds`).
     without_limiter : also run every method without the runtime's step limiter, to count the
         pops it removes (doubles the runtime cost).
+    old_design : also train the old design's classifier (whole-body features) and run the hybrid
+        with it unit by unit, for ``specs[name]["recognition"]["units"]`` (one more fit per spec
+        and one more run per clip).
     progress : called with a line of text per spec and clip.
 
     Returns
@@ -158,6 +176,11 @@ def run_evaluation(
                 footfall = footfall_series(ctx, clip, measured)
             say(f"  {c.name}: {clip.motion.n_frames} ticks")
         g = model.graph
+        recognition = None
+        if getattr(model, "classifier", None) is not None and g is not None:
+            say("  recognition: the old design (whole-body, unit by unit) beside the new ...")
+            old = _old_classifier(spec, data_root) if old_design else None
+            recognition = runtime_recognition(model, per_method["hybrid"], old)
         result["specs"][ctx.name] = {
             "spec": spec_label,
             "character": model.design.get("character_file", model.character.name),
@@ -177,6 +200,7 @@ def run_evaluation(
             "mapping_quality": model.design.get("mapping_quality"),
             "gesture_peaks": peak_summary(clip_out),
             "clips": clip_out,
+            "recognition": recognition,
             "series": {"timeline": timeline, "footfall": footfall},
         }
         result["times_s"][ctx.name] = {"train": rounded(t_train, 2), "total": rounded(time.perf_counter() - t0, 2)}
