@@ -7,10 +7,9 @@ import pytest
 
 from creature_puppet.classify import classify_clip
 from creature_puppet.core.conventions import NON_CYCLIC
-from creature_puppet.demo import DEMO_SPEC, demo_performer
+from creature_puppet.demo import demo_performer
 from creature_puppet.io.performer import read_performer
 from creature_puppet.runtime import run_performance
-from creature_puppet.train import train
 
 CLIPS = [
     "human/cmu/cmu_06_01_walk.bvh",  # 60 Hz: classify resamples the clip, the runtime interpolates by time
@@ -39,11 +38,10 @@ def test_classify_and_run_agree_on_every_unit_of_real_clips(fox_model, data_root
     assert list(offline) == list(live)
 
 
-def test_classify_and_run_agree_on_the_demo_performance():
+def test_classify_and_run_agree_on_the_demo_performance(demo_model):
     # the demo model on the demo performance (its head stands higher over its legs than a mocap
     # rig's: two height estimates of it differed by 0.25 m, and 3 of these 45 units with them)
-    model = train(DEMO_SPEC)
-    offline, live = unit_labels(model, demo_performer())
+    offline, live = unit_labels(demo_model, demo_performer())
     assert offline.size == 45
     assert list(offline) == list(live)
     assert {"walk", NON_CYCLIC} <= set(offline)  # both decisions are exercised

@@ -1,4 +1,4 @@
-"""The live fixtures (the Fox model, an OSC receiver) shared with tests/runtime."""
+"""The live fixture (an OSC receiver) shared with tests/runtime; the Fox model is tests/conftest.py's."""
 
 import importlib.util
 from pathlib import Path
@@ -7,5 +7,4 @@ _spec = importlib.util.spec_from_file_location("_runtime_conftest", Path(__file_
 _live = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(_live)
 
-fox_model_path = _live.fox_model_path
 osc_receiver = _live.osc_receiver

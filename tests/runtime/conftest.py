@@ -1,25 +1,13 @@
-"""Fixtures of the live tests: the Fox model trained once, and an OSC receiver on 127.0.0.1."""
+"""Fixtures of the live tests: an OSC receiver on 127.0.0.1 (the Fox model is the session's
+``fox_model_path`` of tests/conftest.py)."""
 
 from __future__ import annotations
 
 import socket
 import threading
 import time
-from pathlib import Path
 
 import pytest
-
-from creature_puppet.model import save_model
-from creature_puppet.train import train
-
-EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
-
-
-@pytest.fixture(scope="session")
-def fox_model_path(data_root, tmp_path_factory) -> Path:
-    path = tmp_path_factory.mktemp("live") / "fox.puppet"
-    save_model(path, train(EXAMPLES / "fox.toml", data_root=data_root))
-    return path
 
 
 class OscReceiver:

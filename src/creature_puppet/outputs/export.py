@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from ..core.character import Character
-from ..core.conventions import NON_CYCLIC
+from ..core.conventions import NON_CYCLIC, PERFORMER_PARENTS
 from ..core.errors import InputError
 from ..core.motion import SkeletalAnimation, local_from_dofs
 from ..io.files import atomic_write
@@ -126,7 +126,15 @@ def _preview_frames(model, perf: Performance, *, size_px=(720, 360), every: int 
     matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
 
-    from .render import Camera, _fit, draw_mesh, draw_performer, skinned_vertices
+    from .render import (
+        Camera,
+        _fit,
+        draw_mesh,
+        draw_performer,
+        mesh_polygons,
+        performer_points,
+        skinned_vertices,
+    )
 
     anim = performance_animation(model, perf)
     cam = Camera(azimuth_deg=35.0, elevation_deg=12.0)
@@ -150,22 +158,42 @@ def _preview_frames(model, perf: Performance, *, size_px=(720, 360), every: int 
     top_y = max(float(c_hi[1]), float(p_hi[1] * p_scale))
     lo = np.array([left_x - 0.75 * c_size, feet_y - 0.1 * c_size])
     hi = np.array([right_x + 0.75 * c_size, top_y + 0.25 * c_size])
+    # one figure, one set of artists: each frame only moves them (building and clearing axes per
+    # frame took most of the time)
     fig = plt.figure(figsize=(size_px[0] / 100, size_px[1] / 100), dpi=100)
+    ax = fig.add_axes((0, 0, 1, 1))
+    ax.set_axis_off()
+    ax.set_aspect("equal")
+    mesh_offset = (right_x - c_center[0], 0.0)
+    bones = [(j, p) for j, p in enumerate(PERFORMER_PARENTS) if p >= 0]
+    lines = points = mesh = left = right = None
     for k in range(0, perf.n_ticks, every):
-        fig.clf()
-        ax = fig.add_axes((0, 0, 1, 1))
-        ax.set_axis_off()
-        ax.set_aspect("equal")
         torso = perf.performer[k, 2]
         pts = perf.performer[k] - np.array([torso[0], 0.0, torso[2]])  # in place, height kept
-        draw_performer(ax, pts, cam, offset=(left_x, 0.0), scale=p_scale)
-        draw_mesh(ax, c, skinned_vertices(c, lr0[k], lt0[k]), cam, offset=(right_x - c_center[0], 0.0))
-        _fit(ax, lo, hi, size_px)
+        verts = skinned_vertices(c, lr0[k], lt0[k])
         label = perf.labels[k]
         n = k + first_frame
-        ax.text(0.02, 0.95, f"performer   frame {n}   {n / perf.fps:5.2f} s", transform=ax.transAxes, fontsize=10, va="top")
-        ax.text(0.55, 0.95, f"{model.name}: {label}   vertex {perf.vertices[k]}", transform=ax.transAxes, fontsize=10,
-                va="top", color="#a04000" if label != NON_CYCLIC else "#2c5d8a")
+        left_text = f"performer   frame {n}   {n / perf.fps:5.2f} s"
+        right_text = f"{model.name}: {label}   vertex {perf.vertices[k]}"
+        right_color = "#a04000" if label != NON_CYCLIC else "#2c5d8a"
+        if lines is None:
+            lines, points = draw_performer(ax, pts, cam, offset=(left_x, 0.0), scale=p_scale)
+            mesh = draw_mesh(ax, c, verts, cam, offset=mesh_offset)
+            _fit(ax, lo, hi, size_px)
+            left = ax.text(0.02, 0.95, left_text, transform=ax.transAxes, fontsize=10, va="top")
+            right = ax.text(0.55, 0.95, right_text, transform=ax.transAxes, fontsize=10, va="top", color=right_color)
+        else:
+            c2 = performer_points(pts, cam, offset=(left_x, 0.0), scale=p_scale)
+            for line, (j, p) in zip(lines, bones, strict=True):
+                line.set_data(c2[[j, p], 0], c2[[j, p], 1])
+            points.set_offsets(c2)
+            if mesh is not None:
+                P, C = mesh_polygons(c, verts, cam, offset=mesh_offset)
+                mesh.set_verts(P)
+                mesh.set_facecolor(C)
+            left.set_text(left_text)
+            right.set_text(right_text)
+            right.set_color(right_color)
         fig.canvas.draw()
         yield np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()
     plt.close(fig)

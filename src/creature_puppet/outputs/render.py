@@ -40,11 +40,10 @@ def skinned_vertices(character: Character, local_rotations: np.ndarray, local_tr
     return [mesh.skin(m) for mesh in character.meshes]
 
 
-def draw_mesh(ax, character: Character, vertices: list[np.ndarray], camera: Camera, *, offset=(0.0, 0.0), scale=1.0,
-              light=(0.3, 0.8, 0.5)) -> None:
-    """Draw skinned meshes (world vertices per mesh) on 2-D axes ``ax``."""
-    from matplotlib.collections import PolyCollection
-
+def mesh_polygons(character: Character, vertices: list[np.ndarray], camera: Camera, *, offset=(0.0, 0.0), scale=1.0,
+                  light=(0.3, 0.8, 0.5)) -> tuple[np.ndarray, np.ndarray]:
+    """The camera-facing triangles of skinned meshes (world vertices per mesh) in the painter's
+    order (far first): 2-D corners (n, 3, 2) and flat-shaded RGB colours (n, 3)."""
     R = camera.rotation()
     light = np.asarray(light, float) / np.linalg.norm(light)
     polys, colors, depths = [], [], []
@@ -60,22 +59,40 @@ def draw_mesh(ax, character: Character, vertices: list[np.ndarray], camera: Came
         colors.append(np.clip(base[None] * shade[:, None], 0, 1))
         depths.append(tri[facing][:, :, 2].mean(axis=1))
     if not polys:
-        return
+        return np.zeros((0, 3, 2)), np.zeros((0, 3))
     P = np.concatenate(polys)
     C = np.concatenate(colors)
     order = np.argsort(np.concatenate(depths))  # far first
-    ax.add_collection(PolyCollection(P[order], facecolors=C[order], edgecolors="none", antialiased=False))
+    return P[order], C[order]
 
 
-def draw_performer(ax, positions: np.ndarray, camera: Camera, *, offset=(0.0, 0.0), scale=1.0, color="#2c5d8a") -> None:
-    """Draw a 15-joint performer pose (15, 3) as a stick figure on 2-D axes ``ax``."""
-    R = camera.rotation()
-    c = positions @ R.T * scale
-    c2 = c[:, :2] + np.asarray(offset)
+def draw_mesh(ax, character: Character, vertices: list[np.ndarray], camera: Camera, *, offset=(0.0, 0.0), scale=1.0,
+              light=(0.3, 0.8, 0.5)):
+    """Draw skinned meshes (world vertices per mesh) on 2-D axes ``ax``; returns the
+    PolyCollection (update it with :func:`mesh_polygons`), or None for no meshes."""
+    from matplotlib.collections import PolyCollection
+
+    if not character.meshes:
+        return None
+    P, C = mesh_polygons(character, vertices, camera, offset=offset, scale=scale, light=light)
+    return ax.add_collection(PolyCollection(P, facecolors=C, edgecolors="none", antialiased=False))
+
+
+def performer_points(positions: np.ndarray, camera: Camera, *, offset=(0.0, 0.0), scale=1.0) -> np.ndarray:
+    """A 15-joint performer pose (15, 3) projected to 2-D, (15, 2)."""
+    return (positions @ camera.rotation().T * scale)[:, :2] + np.asarray(offset)
+
+
+def draw_performer(ax, positions: np.ndarray, camera: Camera, *, offset=(0.0, 0.0), scale=1.0, color="#2c5d8a"):
+    """Draw a 15-joint performer pose (15, 3) as a stick figure on 2-D axes ``ax``; returns
+    (bone lines in :data:`PERFORMER_PARENTS` order of the joints that have a parent, joint
+    markers), to update with :func:`performer_points`."""
+    c2 = performer_points(positions, camera, offset=offset, scale=scale)
+    lines = []
     for j, p in enumerate(PERFORMER_PARENTS):
         if p >= 0:
-            ax.plot(c2[[j, p], 0], c2[[j, p], 1], color=color, lw=3, solid_capstyle="round")
-    ax.scatter(c2[:, 0], c2[:, 1], s=12, color=color, zorder=3)
+            lines += ax.plot(c2[[j, p], 0], c2[[j, p], 1], color=color, lw=3, solid_capstyle="round")
+    return lines, ax.scatter(c2[:, 0], c2[:, 1], s=12, color=color, zorder=3)
 
 
 def _figure(width_in: float, height_in: float):
