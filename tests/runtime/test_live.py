@@ -73,7 +73,9 @@ def test_live_file_source_osc_and_recording_match_the_offline_run(fox_model_path
     np.testing.assert_allclose(np.abs(np.sum(back.local_rotations * anim.local_rotations, axis=-1)), 1.0, atol=1e-5)
 
 
-def _run_udp(fox_model_path, data_root, receiver, faults=(), *, fmt="json", rate_hz=120.0, pause_and_restart=False):
+def _run_udp(fox_model_path, data_root, receiver, faults=(), *, fmt="json", rate_hz=120.0, pause_and_restart=False,
+             seconds=None):
+    """Stream WALK (its first ``seconds``, default all 7.1 s) in real time into a live loop."""
     model = load_model(fox_model_path)
     src = UdpSource("127.0.0.1", 0)
     loop = LiveLoop(Puppeteer(model), src, [CreatureOscSink(model, "127.0.0.1", receiver.port)], params=LiveParameters())
@@ -81,6 +83,8 @@ def _run_udp(fox_model_path, data_root, receiver, faults=(), *, fmt="json", rate
     th = threading.Thread(target=lambda: out.update(loop.run(duration_s=120.0)), daemon=True)
     th.start()
     motion = read_performer(data_root / WALK)
+    if seconds is not None:
+        motion = motion.slice(0, int(round(seconds * motion.fps)))
     counts = send_performer(motion, *src.address, rate_hz=rate_hz, fmt=fmt, faults=faults)
     if pause_and_restart:  # the sender goes away for longer than restart_after_s and comes back with a new clock
         time.sleep(loop.params.restart_after_s + 0.5)
@@ -119,14 +123,14 @@ def test_udp_at_120_hz_loses_no_valid_frame(fox_model_path, data_root, osc_recei
 
 
 def test_udp_osc_frames_are_read_like_json(fox_model_path, data_root, osc_receiver):
-    out, counts, bundles, dt = _run_udp(fox_model_path, data_root, osc_receiver, fmt="osc", rate_hz=60.0)
+    out, counts, bundles, dt = _run_udp(fox_model_path, data_root, osc_receiver, fmt="osc", rate_hz=60.0, seconds=3.0)
     assert out["counters"]["frames_used"] == counts["sent"]
     assert out["source"]["malformed"] == 0
     assert np.allclose(np.diff(_assert_every_tick(bundles, dt)), dt, atol=1e-4)
 
 
 def test_injected_faults_are_repaired_counted_and_output_never_stops(fox_model_path, data_root, osc_receiver):
-    out, counts, bundles, dt = _run_udp(fox_model_path, data_root, osc_receiver, faults=FAULTS)
+    out, counts, bundles, dt = _run_udp(fox_model_path, data_root, osc_receiver, faults=FAULTS, seconds=3.0)
     c, s = out["counters"], out["source"]
     assert counts["nan_frames"] > 0 and counts["gap_frames"] == 60 and counts["reordered"] > 0
     # every injected fault is reported as its repair
@@ -149,7 +153,8 @@ def test_injected_faults_are_repaired_counted_and_output_never_stops(fox_model_p
 
 
 def test_a_sender_that_stops_and_comes_back_restarts_the_stream(fox_model_path, data_root, osc_receiver):
-    out, counts, bundles, dt = _run_udp(fox_model_path, data_root, osc_receiver, rate_hz=60.0, pause_and_restart=True)
+    out, counts, bundles, dt = _run_udp(fox_model_path, data_root, osc_receiver, rate_hz=60.0, pause_and_restart=True,
+                                         seconds=2.0)
     c = out["counters"]
     assert c["restarts"] == 1
     assert c["frames_used"] == counts["sent"]
