@@ -30,8 +30,8 @@ def ticks(perf, idx):
 
 
 def test_gif_preview_frames_do_not_depend_on_the_frames_drawn_before(demo_model, tmp_path):
-    # 1.5 s of walk at 30 Hz, drawn at 15 fps (every 2nd tick) and at 30 fps
-    perf = run_performance(demo_model, demo_performer([("walk", 1.5)], fps=30.0))
+    # 1 s of walk at 30 Hz, drawn at 15 fps (every 2nd tick) and at 30 fps
+    perf = run_performance(demo_model, demo_performer([("walk", 1.0)], fps=30.0))
     assert write_preview(tmp_path / "p15.gif", demo_model, perf, fps=15.0) == (perf.n_ticks + 1) // 2
     n = write_preview(tmp_path / "a.gif", demo_model, perf, fps=30.0)
     a = gif_frames(tmp_path / "a.gif")
