@@ -1,7 +1,7 @@
 # Two set-up commands for a fresh machine (see README.md):
 #   make demo   create .venv, install, run the main job on the embedded demo creature and performer
 #   make test   create .venv, install, install the test tools, lint, run the test suite without the
-#               slow real-data protocols (pytest -m "not slow"); make test-all runs those too
+#               slow real-data protocols (pytest -m "not slow", on two workers); make test-all runs those too
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
@@ -39,14 +39,18 @@ test-tools: tools/node_modules/.stamp
 	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; \
 	  else echo "make test needs Chromium (Debian: apt-get install chromium) for the viewer's browser test" >&2; exit 1; fi; }
 
+# pytest-xdist: two worker processes (the machine has two cores), each test file on one worker
+# (module fixtures are built once; the real-time live tests overlap the CPU-bound ones)
+PYTEST_WORKERS ?= -n 2 --dist loadfile
+
 # make test: ruff, then every test but those marked slow (the full cross-validations of the
 # classifier over every labelled real clip); each slow check has a quick version in make test
 test: $(STAMP) test-tools lint
-	$(BIN)/python -m pytest -m "not slow"
+	$(BIN)/python -m pytest -m "not slow" $(PYTEST_WORKERS)
 
 # make test-all: ruff and the whole suite, the slow real-data protocols included
 test-all: $(STAMP) test-tools lint
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest $(PYTEST_WORKERS)
 
 # speed targets (pytest-benchmark) and the bench report; not part of make test
 bench: $(STAMP)
