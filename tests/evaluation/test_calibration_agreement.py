@@ -10,10 +10,9 @@ import pytest
 from creature_puppet.classify.recogniser import recognise_clip, recognise_units
 from creature_puppet.classify.smoothing import smoothing_config
 from creature_puppet.core.conventions import NON_CYCLIC
-from creature_puppet.demo import DEMO_SPEC, demo_performer
+from creature_puppet.demo import demo_performer
 from creature_puppet.io.performer import read_performer
 from creature_puppet.runtime import run_performance
-from creature_puppet.train import train
 
 CLIPS = [
     "human/cmu/cmu_06_01_walk.bvh",  # 60 Hz: classify resamples the clip, the runtime interpolates by time
@@ -51,10 +50,10 @@ def test_classify_and_run_agree_on_every_tick_and_unit_of_real_clips(fox_model, 
     assert list(units) == list(live_units)
 
 
-def test_classify_and_run_agree_on_the_demo_performance():
+def test_classify_and_run_agree_on_the_demo_performance(demo_model):
     # the demo model on the demo performance (its head stands higher over its legs than a mocap
     # rig's: two height estimates of it differed by 0.25 m, and 3 of 45 units with them)
-    model = train(DEMO_SPEC)
+    model = demo_model
     ticks, live, units, live_units = labels_both_ways(model, demo_performer())
     assert units.size == 45
     assert list(ticks) == list(live) and list(units) == list(live_units)
