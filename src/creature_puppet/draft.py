@@ -338,13 +338,15 @@ def draft_spec(character_file: str | Path, *, data_root: str | Path | None = Non
     InputError
         The file cannot be read, or it has no animation.
     """
-    from .assets import load_character
     from .io.assets import default_data_root
+    from .io.gltf import read_gltf
     from .mapping.tags import suggest_skeleton_tags
 
     path = Path(character_file)
     root = Path(data_root) if data_root is not None else default_data_root()
-    character = load_character(str(path.resolve()), fps=fps)
+    if not path.is_file():
+        raise InputError("no such file", path)
+    character = read_gltf(path, fps=fps)
     if not character.animations:
         raise InputError("has no animation: a spec needs at least one cyclic animation", path)
     try:
@@ -410,6 +412,9 @@ def format_draft(name: str, character_file: str, character: Character, facts: li
         "",
         "[character]",
         f'file = "{character_file}"',
+        *([] if not Path(character_file).is_absolute() else
+          ["# REVIEW: the character lies outside the data root, and spec paths are relative to it: put the file",
+           "# (or a link to it) inside the data root and write its path from there before `train`."]),
         "",
         f"# The character's {sk.n_joints} joints:",
         *[f"#   {line}" for line in format_joint_tree(sk.names, sk.parents)],
