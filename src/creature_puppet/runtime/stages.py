@@ -24,6 +24,7 @@ DOFs); arrays a stage returns are views of its buffers, overwritten on its next 
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterator
 from typing import TYPE_CHECKING, Protocol
 
@@ -31,7 +32,7 @@ import numpy as np
 
 from ..core.calibration import PerformerCalibration
 from ..core.conventions import N_PERFORMER_JOINTS, PERFORMER_INDEX, PERFORMER_ROOT
-from ..core.geometry import heading_direction, heading_from_positions
+from ..core.geometry import heading_from_positions
 from ..features.online import FeatureEvaluator
 from ..features.pose import reference_scale
 from ..graph import next_vertex, start_vertex
@@ -394,12 +395,12 @@ class RootMotion:
 
     def update(self, frame: np.ndarray, motion_index: int) -> None:
         """Advance one tick with performer frame (15, 3), metres, in cyclic motion ``motion_index`` (-1: none)."""
-        heading = float(heading_from_positions(frame[None])[0])
+        heading = float(heading_from_positions(frame))
         first = self.yaw is None
         if first:
             self.yaw = heading
         else:
-            d = (heading - self.yaw + np.pi) % (2 * np.pi) - np.pi
+            d = (heading - self.yaw + math.pi) % (2 * math.pi) - math.pi
             self.yaw += self._heading_k * d
         if self.performer_travel is not None:
             torso = frame[self._torso]
@@ -410,4 +411,6 @@ class RootMotion:
             return
         target = self.speeds[motion_index] if motion_index >= 0 else 0.0
         self.speed += self._speed_k * (target - self.speed)
-        self.position += heading_direction(self.yaw) * (self.speed * self.dt)
+        step = self.speed * self.dt  # along heading_direction(yaw), in scalars: this runs every tick
+        self.position[0] += math.sin(self.yaw) * step
+        self.position[2] += math.cos(self.yaw) * step
