@@ -104,3 +104,326 @@ def format_bench(r: dict) -> str:
         f"resident memory (max RSS) {r['max_rss_mb']:.0f} MB",
     ]
     return "\n".join(lines)
+
+
+# ---------------------------------------------------------------------------------------- soak
+#: The performance a soak loops by default: the live benchmark's walk (benchmarks/test_live_bench.py).
+SOAK_INPUT = "human/bandai/dataset-2_walk_active_002.bvh"
+#: Soak pass/fail bounds (issue 16): resident memory growth after warm-up, and p99 drift.
+SOAK_MAX_GROWTH_MB = 5.0
+SOAK_MAX_DRIFT = 0.20
+#: Longest soak, minutes (the latency ring is preallocated for the whole run).
+SOAK_MAX_MINUTES = 24 * 60
+_PEER = "import sys; from creature_puppet.bench import soak_peer; soak_peer(sys.argv[1:])"
+
+
+def rss_mb() -> float:
+    """This process's resident memory now, MB (Linux ``/proc/self/statm``; elsewhere the peak)."""
+    import os
+
+    try:
+        with open("/proc/self/statm") as fh:
+            pages = int(fh.read().split()[1])
+        return pages * os.sysconf("SC_PAGE_SIZE") / 2**20
+    except (OSError, ValueError, IndexError):
+        return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+def soak_peer(argv: list[str]) -> None:
+    """The other end of a soak, a separate process: ``CLIP HOST PORT RATE PACE SECONDS FORMAT``.
+
+    Binds a receiver on 127.0.0.1 (prints its port), waits for ``go`` on stdin, replays CLIP in a
+    loop to HOST:PORT (:func:`~creature_puppet.io.sources.send_performer`, ``SECONDS`` of stream at
+    ``PACE`` times real time) while counting the OSC bundles that come back, prints the sender's
+    counts as one JSON line, then on ``stop`` (or end of stdin) prints the receiver's counts.
+    """
+    import json
+    import socket
+    import sys
+    import threading
+
+    from .io.performer import read_performer
+    from .io.sources import send_performer
+
+    clip, host, port, rate, pace, seconds, fmt = argv
+    motion = read_performer(clip)
+    rx = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    rx.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 1 << 22)
+    rx.bind(("127.0.0.1", 0))
+    rx.settimeout(0.1)
+    counts = {"bundles": 0, "other": 0, "bytes": 0}
+    stop = threading.Event()
+
+    def receive() -> None:
+        buf = bytearray(65536)
+        while True:
+            try:
+                n = rx.recv_into(buf)
+            except TimeoutError:
+                if stop.is_set():
+                    return
+                continue
+            counts["bundles" if buf.startswith(b"#bundle\x00") else "other"] += 1
+            counts["bytes"] += n
+
+    print(rx.getsockname()[1], flush=True)
+    if sys.stdin.readline().strip() != "go":
+        return
+    th = threading.Thread(target=receive, daemon=True)
+    th.start()
+    sent = send_performer(motion, host, int(port), rate_hz=float(rate), loop=True, fmt=fmt,
+                          duration_s=float(seconds), pace=float(pace))
+    print(json.dumps({"sender": sent}), flush=True)
+    sys.stdin.readline()
+    stop.set()
+    th.join(timeout=5.0)
+    rx.close()
+    print(json.dumps({"receiver": counts}), flush=True)
+
+
+def _window(ring, lo: int, hi: int) -> dict:
+    """p99 / median of the latency and CPU samples of output ticks ``lo .. hi-1``."""
+    import numpy as np
+
+    lat = ring.data[ring.NAMES.index("latency"), lo:hi]
+    cpu = ring.data[ring.NAMES.index("cpu"), lo:hi]
+    ok = np.isfinite(lat)
+    lat, cpu = lat[ok], cpu[ok]
+    if not lat.size:
+        return {"ticks": [lo, hi], "n": 0}
+    return {"ticks": [lo, hi], "n": int(lat.size),
+            "latency_median_ms": round(float(np.median(lat)) * 1e3, 4),
+            "latency_p99_ms": round(float(np.percentile(lat, 99)) * 1e3, 4),
+            "cpu_median_ms": round(float(np.median(cpu)) * 1e3, 4),
+            "cpu_p99_ms": round(float(np.percentile(cpu, 99)) * 1e3, 4)}
+
+
+def run_soak(minutes: float, *, model=None, spec: str | Path = DEFAULT_SPEC, input_clip: str | Path = SOAK_INPUT,
+             data_root: str | Path | None = None, rate_hz: float = 120.0, pace: float = 1.0, fmt: str = "json",
+             warmup_s: float | None = None, window_s: float | None = None, progress=None) -> dict:
+    """Soak the live path: ``minutes`` of a 120 Hz performance through UDP, filter, runtime and OSC.
+
+    A peer process (:func:`soak_peer`) replays ``input_clip`` in a loop (timestamps at
+    ``rate_hz``) into a :class:`~creature_puppet.io.sources.UdpSource` on 127.0.0.1, and counts
+    the bundles a :class:`~creature_puppet.outputs.osc.CreatureOscSink` sends back to it; this
+    process runs the :class:`~creature_puppet.runtime.live.LiveLoop` (One Euro filter on, no
+    recorder: its arrays grow with the session by design) exactly as ``creature-puppet live``
+    does (:func:`~creature_puppet.runtime.live.live_thread_settings`). All loopback; it stops by
+    itself after the stream (every wait has a timeout).
+
+    Parameters
+    ----------
+    minutes : stream time, minutes (at most :data:`SOAK_MAX_MINUTES`).
+    model : a PuppetModel or a ``.puppet`` path; default: train ``spec``.
+    input_clip : the performance looped (relative to the data root unless a file).
+    pace : send this many times faster than real time (the stream's timestamps stay at
+        ``rate_hz``; the loop runs on them): an accelerated clock, ``minutes / pace`` of wall time.
+    warmup_s : stream seconds before memory and the first window are measured; default 10 % of
+        the stream, at most 60 s.
+    window_s : length of the first and last latency windows, stream seconds; default 5 minutes,
+        or a fifth of what follows the warm-up when that is shorter.
+    progress : optional callable given a line of text now and then (every ~10 % of the run).
+
+    Returns
+    -------
+    dict — ``frames`` (sent, used, lost, the source's counters), ``ticks``, ``bundles``
+    (sent, received), ``memory_mb`` (after warm-up, end, max after warm-up, growth, a series),
+    ``latency`` (the whole run's :meth:`LatencyRing.summary`), ``windows`` (first, last, drifts),
+    ``gc`` (collections per generation with their total and longest pause), ``load_avg``,
+    ``checks`` and ``passed``.
+    """
+    import gc
+    import json
+    import os
+    import queue
+    import subprocess
+    import sys
+    import threading
+
+    from .io.assets import resolve
+    from .io.performer import read_performer
+    from .io.sources import UdpSource
+    from .model import load_model
+    from .outputs.osc import CreatureOscSink
+    from .runtime.live import LiveLoop, LiveParameters, live_thread_settings
+    from .runtime.puppeteer import Puppeteer
+
+    minutes = float(minutes)
+    if not 0 < minutes <= SOAK_MAX_MINUTES or not pace > 0 or not rate_hz > 0:
+        raise ValueError(f"minutes must be in (0, {SOAK_MAX_MINUTES}], pace and rate_hz positive")
+    stream_s = minutes * 60.0
+    if model is None:
+        from .train import train
+
+        model = train(spec, data_root=data_root)
+    elif isinstance(model, (str, Path)):
+        model = load_model(model)
+    clip = Path(input_clip)
+    if not clip.is_absolute() and not clip.is_file():
+        clip = resolve(str(input_clip), data_root)
+    motion = read_performer(clip)
+    fps = float(model.parameters.fps)
+    n_expected = int(stream_s * fps) + 2
+    warm_s = min(60.0, 0.1 * stream_s) if warmup_s is None else float(warmup_s)
+    win_s = min(300.0, (stream_s - warm_s) / 5.0) if window_s is None else float(window_s)
+    params = LiveParameters(ring_ticks=n_expected + 64)
+    say = progress or (lambda _m: None)
+
+    src = UdpSource("127.0.0.1", 0)
+    pkg_parent = str(Path(__file__).resolve().parents[1])
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([pkg_parent, *filter(None, [os.environ.get("PYTHONPATH")])])}
+    peer = subprocess.Popen([sys.executable, "-c", _PEER, str(clip), *map(str, src.address), str(rate_hz), str(pace),
+                             str(stream_s), fmt], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True, env=env)
+    lines: queue.Queue = queue.Queue()
+    threading.Thread(target=lambda: [lines.put(x) for x in peer.stdout], daemon=True).start()
+
+    def peer_line(timeout_s: float) -> str:
+        try:
+            return lines.get(timeout=timeout_s)
+        except queue.Empty:
+            raise RuntimeError(f"the soak's peer process did not answer within {timeout_s:g} s") from None
+
+    gc_stats = {g: {"collections": 0, "total_ms": 0.0, "max_ms": 0.0} for g in range(3)}
+    gc_t0 = [0.0]
+
+    def on_gc(phase: str, info: dict) -> None:
+        if phase == "start":
+            gc_t0[0] = time.perf_counter()
+            return
+        ms = (time.perf_counter() - gc_t0[0]) * 1e3
+        s = gc_stats[info["generation"]]
+        s["collections"] += 1
+        s["total_ms"] += ms
+        s["max_ms"] = max(s["max_ms"], ms)
+
+    out: dict = {}
+    series: list[tuple[float, float]] = []
+    load0 = os.getloadavg()
+    wall0 = time.perf_counter()
+    try:
+        rx_port = int(peer_line(120.0))
+        sink = CreatureOscSink(model, "127.0.0.1", rx_port)
+        loop = LiveLoop(Puppeteer(model, performer_height_m=float(motion.calibration().height_m)), src, [sink],
+                        params=params)
+        with live_thread_settings():
+            th = threading.Thread(target=lambda: out.update(loop.run()), name="soak-live", daemon=True)
+            gc.callbacks.append(on_gc)
+            try:
+                th.start()
+                peer.stdin.write("go\n")
+                peer.stdin.flush()
+                wall0 = time.perf_counter()
+                sender = None
+                next_say = 0.1
+                while sender is None:
+                    try:
+                        sender = json.loads(lines.get(timeout=0.5))["sender"]
+                    except queue.Empty:
+                        pass
+                    ticks = loop.counters["ticks"]
+                    series.append((ticks / fps, rss_mb()))
+                    if ticks / fps >= next_say * stream_s:
+                        say(f"soak {ticks / fps / 60:.1f} / {minutes:g} min: {ticks} ticks, "
+                            f"rss {series[-1][1]:.1f} MB, load {os.getloadavg()[0]:.1f}")
+                        next_say += 0.1
+                    if not th.is_alive() or time.perf_counter() - wall0 > stream_s / pace * 1.5 + 60:
+                        raise RuntimeError("the soak's live loop stopped or the sender overran its time")
+                end = time.perf_counter() + 5.0
+                while (loop.counters["frames_in"] + src.counters["dropped_oldest"] < sender["sent"]
+                       and time.perf_counter() < end):
+                    time.sleep(0.01)
+                series.append((loop.counters["ticks"] / fps, rss_mb()))
+            finally:
+                gc.callbacks.remove(on_gc)
+                loop.stop()
+                th.join(timeout=10.0)
+        peer.stdin.write("stop\n")
+        peer.stdin.flush()
+        receiver = json.loads(peer_line(10.0))["receiver"]
+        peer.wait(timeout=10.0)
+    finally:
+        if peer.poll() is None:
+            peer.kill()
+            peer.wait()
+        src.close()
+    wall_s = time.perf_counter() - wall0
+
+    ring = loop.ring
+    n = min(ring.count, ring.size)
+    warm_ticks, win_ticks = int(round(warm_s * fps)), max(1, int(round(win_s * fps)))
+    first = _window(ring, warm_ticks, min(n, warm_ticks + win_ticks))
+    last = _window(ring, max(warm_ticks, n - win_ticks), n)
+
+    def drift(key: str) -> float | None:
+        a, b = first.get(key), last.get(key)
+        return None if not a or b is None else round(b / a - 1.0, 4)
+
+    after = [m for t, m in series if t >= warm_s] or [series[-1][1]]
+    mem = {"warm": round(after[0], 2), "end": round(after[-1], 2), "max_after_warmup": round(max(after), 2),
+           "growth": round(after[-1] - after[0], 2)}
+    step = max(1, len(series) // 60)
+    mem["series"] = [[round(t, 1), round(m, 2)] for t, m in series[::step]]
+    c = out["counters"]
+    frames = {"sent": sender["sent"], "used": c["frames_used"], "lost": sender["sent"] - c["frames_used"],
+              **{k: v for k, v in out["source"].items()}}
+    result = {
+        "minutes": minutes, "stream_s": round(stream_s, 3), "pace": pace, "rate_hz": rate_hz, "fps": fps,
+        "wall_s": round(wall_s, 2), "model": getattr(model, "name", ""), "input": str(input_clip), "format": fmt,
+        "warmup_s": warm_s, "window_s": round(win_s, 3),
+        "frames": frames, "ticks": out["ticks"], "held_ticks": c["held_ticks"], "restarts": c["restarts"],
+        "bundles": {"sent": sink.counters["bundles"], "send_errors": sink.counters["send_errors"],
+                    "received": receiver["bundles"], "other": receiver["other"]},
+        "memory_mb": mem,
+        "latency": out["latency"],
+        "windows": {"first": first, "last": last, "latency_p99_drift": drift("latency_p99_ms"),
+                    "cpu_p99_drift": drift("cpu_p99_ms")},
+        "gc": {str(g): {k: round(v, 3) for k, v in s.items()} for g, s in gc_stats.items()},
+        "load_avg": {"start": [round(x, 2) for x in load0], "end": [round(x, 2) for x in os.getloadavg()]},
+    }
+    lat_drift, cpu_drift = result["windows"]["latency_p99_drift"], result["windows"]["cpu_p99_drift"]
+    result["checks"] = {
+        "no_valid_frame_lost": frames["lost"] == 0 and frames.get("dropped_oldest", 0) == 0,
+        "every_tick_received": receiver["bundles"] == out["ticks"] and receiver["other"] == 0,
+        "memory_growth_below_5mb": mem["growth"] < SOAK_MAX_GROWTH_MB,
+        "latency_p99_drift_within_20pct": lat_drift is not None and lat_drift <= SOAK_MAX_DRIFT,
+        "cpu_p99_drift_within_20pct": cpu_drift is not None and cpu_drift <= SOAK_MAX_DRIFT,
+    }
+    result["passed"] = all(result["checks"].values())
+    return result
+
+
+def format_soak(r: dict) -> str:
+    """The soak result as text."""
+    f, b, m, w = r["frames"], r["bundles"], r["memory_mb"], r["windows"]
+    lat = r["latency"]
+
+    def win(x: dict) -> str:
+        if not x.get("n"):
+            return "no ticks"
+        lo, hi = (t / r["fps"] for t in x["ticks"])
+        return (f"{lo:.0f}-{hi:.0f} s: latency median {x['latency_median_ms']:.3f} / p99 {x['latency_p99_ms']:.3f} ms, "
+                f"cpu median {x['cpu_median_ms']:.3f} / p99 {x['cpu_p99_ms']:.3f} ms ({x['n']} ticks)")
+
+    def pct(v) -> str:
+        return "n/a" if v is None else f"{v:+.1%}"
+
+    gc_line = ", ".join(f"gen{g} {s['collections']} (max {s['max_ms']:.2f} ms)" for g, s in r["gc"].items())
+    lines = [
+        f"soak: {r['minutes']:g} min of a {r['rate_hz']:g} Hz stream ({r['input']}, looped, {r['format']}) "
+        f"in {r['wall_s']:.0f} s wall (pace {r['pace']:g}x), model {r['model']}",
+        f"frames: sent {f['sent']}, used {f['used']}, lost {f['lost']} (dropped oldest {f.get('dropped_oldest', 0)}, "
+        f"malformed {f.get('malformed', 0)}); {r['ticks']} ticks ({r['held_ticks']} held, {r['restarts']} restarts), "
+        f"bundles sent {b['sent']}, received {b['received']}",
+        f"resident memory: {m['warm']:.1f} MB after {r['warmup_s']:g} s warm-up, {m['end']:.1f} MB at the end "
+        f"(growth {m['growth']:+.2f} MB, max {m['max_after_warmup']:.1f} MB)",
+        f"latency (arrival to sent): median {lat['latency']['median_ms']:.3f} / p99 {lat['latency']['p99_ms']:.3f} / "
+        f"max {lat['latency']['max_ms']:.3f} ms; cpu per tick median {lat['cpu']['median_ms']:.3f} / "
+        f"p99 {lat['cpu']['p99_ms']:.3f} ms",
+        f"  first window {win(w['first'])}",
+        f"  last window  {win(w['last'])}",
+        f"  p99 drift: latency {pct(w['latency_p99_drift'])}, cpu {pct(w['cpu_p99_drift'])} (bound +{SOAK_MAX_DRIFT:.0%})",
+        f"gc: {gc_line}",
+        f"load average {r['load_avg']['start'][0]:.1f} -> {r['load_avg']['end'][0]:.1f}",
+        "checks: " + ", ".join(f"{k} {'ok' if v else 'FAILED'}" for k, v in r["checks"].items()),
+    ]
+    return "\n".join(lines)

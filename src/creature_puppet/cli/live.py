@@ -47,7 +47,7 @@ def cmd_live(args: argparse.Namespace) -> int:
     from ..outputs.osc import VMC_PORT, CreatureOscSink, VmcSink, parse_host_port
     from ..outputs.record import Recorder
     from ..runtime import Puppeteer
-    from ..runtime.live import LiveLoop, LiveParameters, format_summary
+    from ..runtime.live import LiveLoop, LiveParameters, format_summary, live_thread_settings
 
     model = load_model(args.model)
     source = open_source(args.source, joint_map=args.joint_map, scale=args.scale, up=args.up)
@@ -87,14 +87,10 @@ def cmd_live(args: argparse.Namespace) -> int:
     previous = None
     if threading.current_thread() is threading.main_thread():
         previous = signal.signal(signal.SIGINT, lambda *_: loop.stop())
-    # the UDP reader thread and the tick thread share the GIL: at the default 5 ms switch interval a
-    # datagram arriving during a tick waits up to 5 ms for its reader (measured: queue p99 4.2 ms)
-    switch = sys.getswitchinterval()
-    sys.setswitchinterval(min(switch, 0.0005))
     try:
-        summary = loop.run(duration_s=args.duration)
+        with live_thread_settings():  # the GIL switch interval (and what else the loop needs)
+            summary = loop.run(duration_s=args.duration)
     finally:
-        sys.setswitchinterval(switch)
         if previous is not None:
             signal.signal(signal.SIGINT, previous)
     summary["sinks"] = {type(s).__name__: s.counters for s in sinks}

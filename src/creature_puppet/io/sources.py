@@ -337,7 +337,7 @@ FAULTS: tuple[str, ...] = ("nan", "gap", "reorder", "duplicate", "malformed", "o
 
 def send_performer(motion, host: str, port: int, *, rate_hz: float | None = None, loop: bool = False,
                    fmt: str = "json", duration_s: float | None = None, faults=(), gap_s: float = 0.5,
-                   stop=None) -> dict[str, int]:
+                   stop=None, pace: float = 1.0) -> dict[str, int]:
     """Replay a performer motion as UDP datagrams at real-time pace (the schema of the module
     docstring), timestamps ``k / rate`` seconds on the sender's clock.
 
@@ -353,6 +353,8 @@ def send_performer(motion, host: str, port: int, *, rate_hz: float | None = None
         61st frame sent twice), ``malformed`` (a broken datagram after every 73rd frame),
         ``oversized`` (one datagram over the size cap after frame 100).
     stop : optional ``threading.Event`` that ends the replay.
+    pace : send this many times faster than real time (the timestamps stay ``k / rate``: an
+        accelerated clock for soak tests, see :func:`creature_puppet.bench.run_soak`).
 
     Returns
     -------
@@ -361,6 +363,8 @@ def send_performer(motion, host: str, port: int, *, rate_hz: float | None = None
     """
     if fmt not in ("json", "osc"):
         raise ValueError(f"fmt must be 'json' or 'osc', got {fmt!r}")
+    if not pace > 0:
+        raise ValueError(f"pace must be positive, got {pace}")
     unknown = sorted(set(faults) - set(FAULTS))
     if unknown:
         raise ValueError(f"unknown fault {unknown[0]!r} (known: {', '.join(FAULTS)})")
@@ -389,7 +393,7 @@ def send_performer(motion, host: str, port: int, *, rate_hz: float | None = None
             if not loop and k >= n:
                 break
             t = k / rate
-            due = t0 + t
+            due = t0 + t / pace
             now = time.perf_counter()
             if due > now:
                 time.sleep(due - now)

@@ -30,7 +30,9 @@ Stream faults keep the output going, and every repair is counted (:attr:`LiveLoo
 Latency per output tick, kept in a ring (:class:`LatencyRing`) and summarised as median / p99 /
 max: ``queue`` (frame arrival -> picked up by this thread), ``compute`` (-> runtime state ready),
 ``output`` (-> last sink handed its packet), ``latency`` (arrival -> output sent, the sum) and
-``wait_resample`` (source time between the grid time and the frame that completed it). The unit
+``wait_resample`` (source time between the grid time and the frame that completed it) and
+``cpu`` (CPU time of this thread from pick-up to sent, :func:`time.thread_time`: the work of the
+tick without the waits for the scheduler or the GIL, what a soak compares over hours). The unit
 buffer adds a fixed label delay of ``unit_frames / fps`` (reported as ``unit_buffer_s``).
 
 Stop is one path: :meth:`LiveLoop.stop` (Ctrl-C in the command line), ``duration_s`` or a
@@ -43,8 +45,10 @@ A sink is any object with ``send(tick: LiveTick) -> None`` (never blocking) and
 
 from __future__ import annotations
 
+import sys
 import threading
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -107,14 +111,14 @@ class LatencyRing:
     """Per-tick timings, the latest ``size`` ticks, in preallocated arrays (seconds; NaN where a
     tick had no input frame, e.g. a held tick)."""
 
-    NAMES = ("latency", "queue", "compute", "output", "wait_resample")
+    NAMES = ("latency", "queue", "compute", "output", "wait_resample", "cpu")
 
     def __init__(self, size: int):
         self.size = int(size)
         self.data = np.full((len(self.NAMES), self.size), np.nan)
         self.count = 0
 
-    def add(self, values: tuple[float, float, float, float, float]) -> None:
+    def add(self, values: tuple[float, float, float, float, float, float]) -> None:
         self.data[:, self.count % self.size] = values
         self.count += 1
 
@@ -138,6 +142,27 @@ class LatencyRing:
         start = self.count % self.size if self.count > self.size else 0
         order = (np.arange(n) + start) % self.size
         return {name: [round(float(v) * 1e3, 5) for v in self.data[i, order]] for i, name in enumerate(self.NAMES)}
+
+
+#: The interpreter's thread switch interval while a live loop runs, seconds (Python's default is 5 ms).
+LIVE_SWITCH_INTERVAL_S: float = 0.0005
+
+
+@contextmanager
+def live_thread_settings():
+    """Interpreter settings for a live loop, restored on exit (``creature-puppet live`` and the
+    soak run the loop inside it).
+
+    The UDP reader thread and the tick thread share the GIL: at the default 5 ms switch interval a
+    datagram arriving during a tick waits up to 5 ms for its reader (measured: queue p99 4.2 ms),
+    so the interval is :data:`LIVE_SWITCH_INTERVAL_S`.
+    """
+    switch = sys.getswitchinterval()
+    sys.setswitchinterval(min(switch, LIVE_SWITCH_INTERVAL_S))
+    try:
+        yield
+    finally:
+        sys.setswitchinterval(switch)
 
 
 class LiveLoop:
@@ -209,7 +234,7 @@ class LiveLoop:
                 wait = min(self.dt, 0.05) if deadline is None else max(0.0, min(self.dt, 0.05, deadline - now))
                 frame = src.get(wait)
                 if frame is not None:
-                    self._on_frame(frame, time.perf_counter())
+                    self._on_frame(frame, time.perf_counter(), time.thread_time())
                 elif src.ended:
                     self.stop_reason = "source ended"
                     break
@@ -252,7 +277,7 @@ class LiveLoop:
         self._seen |= ok
         return True
 
-    def _on_frame(self, frame, picked_s: float) -> None:
+    def _on_frame(self, frame, picked_s: float, picked_cpu_s: float = 0.0) -> None:
         c = self.counters
         c["frames_in"] += 1
         t = float(frame.t)
@@ -283,7 +308,7 @@ class LiveLoop:
         self._offset = min(self._offset, frame.arrival_s - t)
         self._last_real_t = t
         self._last_arrival = frame.arrival_s
-        timing = (frame.arrival_s, picked_s)
+        timing = (frame.arrival_s, picked_s, picked_cpu_s)
         if self._prev_t is None:
             self._next_t = t
             self._emit(joints, t, t, timing, held=False, restarted=restart)
@@ -316,6 +341,7 @@ class LiveLoop:
 
     def _emit(self, joints: np.ndarray, t: float, frame_t: float | None, timing, *, held: bool, restarted: bool) -> None:
         t_compute = time.perf_counter()
+        cpu_compute = time.thread_time()
         state = self.puppeteer.step(joints, t)
         if state is None or state.tick == self._last_tick:  # the runtime has no tick due: nothing to send
             return
@@ -327,13 +353,15 @@ class LiveLoop:
         for s in self.sinks:
             s.send(tick)
         t_sent = time.perf_counter()
+        cpu_sent = time.thread_time()
         self.counters["ticks"] += 1
         self.labels[state.label] = self.labels.get(state.label, 0) + 1
         if timing is None:
-            self.ring.add((np.nan, np.nan, t_ready - t_compute, t_sent - t_ready, np.nan))
+            self.ring.add((np.nan, np.nan, t_ready - t_compute, t_sent - t_ready, np.nan, cpu_sent - cpu_compute))
         else:
-            arrival, picked = timing
-            self.ring.add((t_sent - arrival, picked - arrival, t_ready - picked, t_sent - t_ready, frame_t - t))
+            arrival, picked, picked_cpu = timing
+            self.ring.add((t_sent - arrival, picked - arrival, t_ready - picked, t_sent - t_ready, frame_t - t,
+                           cpu_sent - picked_cpu))
 
     # ------------------------------------------------------------------ report
     def summary(self) -> dict:
