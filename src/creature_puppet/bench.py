@@ -200,7 +200,8 @@ def _window(ring, lo: int, hi: int) -> dict:
 
 def run_soak(minutes: float, *, model=None, spec: str | Path = DEFAULT_SPEC, input_clip: str | Path = SOAK_INPUT,
              data_root: str | Path | None = None, rate_hz: float = 120.0, pace: float = 1.0, fmt: str = "json",
-             warmup_s: float | None = None, window_s: float | None = None, progress=None) -> dict:
+             warmup_s: float | None = None, window_s: float | None = None, reader_thread: bool = True,
+             progress=None) -> dict:
     """Soak the live path: ``minutes`` of a 120 Hz performance through UDP, filter, runtime and OSC.
 
     A peer process (:func:`soak_peer`) replays ``input_clip`` in a loop (timestamps at
@@ -222,6 +223,7 @@ def run_soak(minutes: float, *, model=None, spec: str | Path = DEFAULT_SPEC, inp
         the stream, at most 60 s.
     window_s : length of the first and last latency windows, stream seconds; default 5 minutes,
         or a fifth of what follows the warm-up when that is shorter.
+    reader_thread : read the socket in a thread of its own (see :class:`~creature_puppet.io.sources.UdpSource`).
     progress : optional callable given a line of text now and then (every ~10 % of the run).
 
     Returns
@@ -269,7 +271,7 @@ def run_soak(minutes: float, *, model=None, spec: str | Path = DEFAULT_SPEC, inp
     params = LiveParameters(ring_ticks=n_expected + 64)
     say = progress or (lambda _m: None)
 
-    src = UdpSource("127.0.0.1", 0)
+    src = UdpSource("127.0.0.1", 0, reader_thread=reader_thread)
     pkg_parent = str(Path(__file__).resolve().parents[1])
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([pkg_parent, *filter(None, [os.environ.get("PYTHONPATH")])])}
     peer = subprocess.Popen([sys.executable, "-c", _PEER, str(clip), *map(str, src.address), str(rate_hz), str(pace),

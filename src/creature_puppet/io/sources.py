@@ -33,6 +33,8 @@ from __future__ import annotations
 import json
 import math
 import socket
+import struct
+import sys
 import threading
 import time
 from collections import deque
@@ -215,16 +217,37 @@ class FileSource:
 
 
 # ---------------------------------------------------------------- udp
+#: Linux socket options (not exposed by the socket module): the kernel's receive time of each
+#: datagram (``SO_TIMESTAMPNS``, a struct timespec on CLOCK_REALTIME) and its count of datagrams
+#: dropped because the receive buffer was full (``SO_RXQ_OVFL``, a uint32).
+_SO_TIMESTAMPNS, _SO_RXQ_OVFL = 35, 40
+_TIMESPEC = struct.Struct("@ll")
+_UINT32 = struct.Struct("@I")
+
+
 class UdpSource:
-    """Frames from UDP datagrams (JSON or OSC, see the module docstring), read by a thread.
+    """Frames from UDP datagrams (JSON or OSC, see the module docstring).
+
+    Each frame's ``arrival_s`` is when the kernel received the datagram (``SO_TIMESTAMPNS`` on
+    Linux, mapped onto ``time.perf_counter``; elsewhere the time it was read), so the live loop's
+    latency counts every wait after the datagram reached the machine, in the kernel's buffer too.
 
     Parameters
     ----------
     host, port : where to listen (port 0: any free port; see :attr:`address`).
     queue_frames : frames held for the tick thread; when full the oldest is dropped and counted.
+    reader_thread : read in a thread of its own (True, the default), or in the caller of
+        :meth:`get` (False): then :meth:`get` waits on the socket itself and drains every datagram
+        already there in one go, so a frame reaches the tick thread with one wake-up instead of
+        two and the threads never contend for the GIL; but a backlog waits in the kernel's
+        buffer (``SO_RCVBUF``, capped by ``net.core.rmem_max``: often 400 kB, some 180 JSON
+        frames), whose overflows the kernel counts (``kernel_dropped``). Measured on a loaded
+        2-core machine the two modes' latencies did not differ beyond the noise
+        (docs/live_latency.md), so the thread, with its 512-frame queue, stays the default.
     """
 
-    def __init__(self, host: str = "127.0.0.1", port: int = 0, *, queue_frames: int = QUEUE_FRAMES):
+    def __init__(self, host: str = "127.0.0.1", port: int = 0, *, queue_frames: int = QUEUE_FRAMES,
+                 reader_thread: bool = True):
         self._sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         self._sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 1 << 20)
         try:
@@ -232,52 +255,82 @@ class UdpSource:
         except OSError as e:
             self._sock.close()
             raise InputError(f"cannot listen on {host}:{port}: {e.strerror}", f"udp://{host}:{port}") from None
+        self._stamps = self._rxq = False
+        if sys.platform.startswith("linux"):
+            for opt in (_SO_TIMESTAMPNS, _SO_RXQ_OVFL):
+                try:
+                    self._sock.setsockopt(socket.SOL_SOCKET, opt, 1)
+                except OSError:
+                    continue
+                if opt == _SO_TIMESTAMPNS:
+                    self._stamps = True
+                else:
+                    self._rxq = True
         self._sock.settimeout(0.05)
         self.address: tuple[str, int] = self._sock.getsockname()
         self._queue: deque[Frame] = deque()
         self._cap = int(queue_frames)
+        self._threaded = bool(reader_thread)
         self._cond = threading.Condition()
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
+        self._buf = bytearray(65536)
+        self._anc = socket.CMSG_SPACE(_TIMESPEC.size) + socket.CMSG_SPACE(_UINT32.size)
         self.counters: dict[str, int] = {"datagrams": 0, "frames": 0, "malformed": 0, "oversized": 0,
-                                         "dropped_oldest": 0}
+                                         "dropped_oldest": 0, "kernel_dropped": 0}
 
     def describe(self) -> str:
         return f"udp://{self.address[0]}:{self.address[1]} (JSON or OSC {FRAME_ADDRESS})"
 
     def start(self) -> None:
-        if self._thread is None:
+        if self._threaded and self._thread is None:
             self._thread = threading.Thread(target=self._read, name="udp-source", daemon=True)
             self._thread.start()
 
+    def _receive(self) -> bool:
+        """Read one datagram (the socket's timeout applies) and queue its frame; False when none came."""
+        try:
+            n, anc, _flags, _addr = self._sock.recvmsg_into([self._buf], self._anc)
+        except (TimeoutError, BlockingIOError):
+            return False
+        arrival = time.perf_counter()
+        for level, kind, data in anc:
+            if level != socket.SOL_SOCKET:
+                continue
+            if kind == _SO_TIMESTAMPNS and len(data) >= _TIMESPEC.size:
+                sec, nsec = _TIMESPEC.unpack_from(data)
+                # the kernel's wall-clock stamp moved onto perf_counter; kept when it is plausible
+                # (not after now, not a second before: a wall clock that was stepped meanwhile)
+                stamp = sec + nsec * 1e-9 - (time.time() - time.perf_counter())
+                if arrival - 1.0 < stamp <= arrival:
+                    arrival = stamp
+            elif kind == _SO_RXQ_OVFL and len(data) >= _UINT32.size:
+                self.counters["kernel_dropped"] = _UINT32.unpack_from(data)[0]
+        c = self.counters
+        c["datagrams"] += 1
+        if n > MAX_DATAGRAM_BYTES:
+            c["oversized"] += 1
+            return True
+        try:
+            frame = parse_frame_datagram(bytes(memoryview(self._buf)[:n]), arrival)
+        except (ValueError, UnicodeDecodeError, TypeError, OverflowError):
+            c["malformed"] += 1
+            return True
+        with self._cond:
+            if len(self._queue) >= self._cap:
+                self._queue.popleft()
+                c["dropped_oldest"] += 1
+            self._queue.append(frame)
+            c["frames"] += 1
+            self._cond.notify()
+        return True
+
     def _read(self) -> None:
-        buf = bytearray(65536)
-        view = memoryview(buf)
         while not self._stop.is_set():
             try:
-                n = self._sock.recv_into(buf)
-            except TimeoutError:
-                continue
+                self._receive()
             except OSError:
                 break
-            arrival = time.perf_counter()
-            c = self.counters
-            c["datagrams"] += 1
-            if n > MAX_DATAGRAM_BYTES:
-                c["oversized"] += 1
-                continue
-            try:
-                frame = parse_frame_datagram(bytes(view[:n]), arrival)
-            except (ValueError, UnicodeDecodeError, TypeError, OverflowError):
-                c["malformed"] += 1
-                continue
-            with self._cond:
-                if len(self._queue) >= self._cap:
-                    self._queue.popleft()
-                    c["dropped_oldest"] += 1
-                self._queue.append(frame)
-                c["frames"] += 1
-                self._cond.notify()
 
     @property
     def ended(self) -> bool:
@@ -286,10 +339,27 @@ class UdpSource:
 
     def get(self, timeout_s: float) -> Frame | None:
         """The oldest queued frame, waiting at most ``timeout_s``; None when none came."""
-        with self._cond:
+        if self._threaded:
+            with self._cond:
+                if not self._queue:
+                    self._cond.wait(timeout_s)
+                return self._queue.popleft() if self._queue else None
+        if self._stop.is_set():
+            return None
+        try:
             if not self._queue:
-                self._cond.wait(timeout_s)
-            return self._queue.popleft() if self._queue else None
+                self._sock.settimeout(max(float(timeout_s), 0.0))
+                if not self._receive():
+                    return None
+            self._sock.setblocking(False)
+            for _ in range(self._cap):  # drain what is already there: one wake-up for a burst
+                if not self._receive():
+                    break
+        except OSError:
+            if self._stop.is_set():
+                return None
+            raise
+        return self._queue.popleft() if self._queue else None
 
     def close(self) -> None:
         self._stop.set()

@@ -53,6 +53,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..core import quat
 from ..core.conventions import N_PERFORMER_JOINTS, PERFORMER_INDEX
 from .defaults import DEFAULT_HOLD_AFTER_S, DEFAULT_RESTART_AFTER_S
 from .filter import OneEuroFilter, OneEuroParameters
@@ -165,6 +166,66 @@ def live_thread_settings():
         sys.setswitchinterval(switch)
 
 
+def _left_matrices(q: np.ndarray) -> np.ndarray:
+    """(n, 4) wxyz -> (n, 4, 4): ``M[k] @ b == quat.mul(q[k], b)`` (the left Hamilton product)."""
+    w, x, y, z = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
+    return np.stack([np.stack([w, -x, -y, -z], -1), np.stack([x, w, -z, y], -1),
+                     np.stack([y, z, w, -x], -1), np.stack([z, -y, x, w], -1)], axis=1)
+
+
+class LivePose:
+    """:meth:`Puppeteer.local_pose` for one tick on preallocated buffers: the same numbers (to
+    rounding) in fewer numpy calls, the rest rotations folded into constant 4 x 4 matrices
+    (measured on the Fox, CPU time per tick: 132 us -> 82 us; docs/live_latency.md).
+
+    Parameters
+    ----------
+    puppeteer : Puppeteer — its model's skeleton and DOF table.
+    """
+
+    def __init__(self, puppeteer: Puppeteer):
+        sk = puppeteer.model.character.skeleton
+        table = puppeteer.table
+        rot = ~np.asarray(table.is_translation, dtype=bool)
+        self._rot_cols = np.flatnonzero(rot)
+        self._rot_at = (np.asarray(table.joints)[rot], np.asarray(table.components)[rot])
+        self._tr_cols = np.flatnonzero(~rot)
+        self._tr_at = (np.asarray(table.joints)[~rot], np.asarray(table.components)[~rot])
+        self._rest_left = _left_matrices(np.asarray(sk.rest_rotations, dtype=float))
+        self._rest_t = np.asarray(sk.rest_translations, dtype=float).copy()
+        self._roots = np.flatnonzero(np.asarray(sk.parents) < 0)
+        n = sk.n_joints
+        self._rv = np.zeros((n, 3))
+        self._q = np.zeros((n, 4))
+        self._angle = np.zeros((n, 1))
+        self.rotations = np.zeros((n, 4))
+        self.translations = np.zeros((n, 3))
+
+    def __call__(self, state: PuppetState) -> tuple[np.ndarray, np.ndarray]:
+        """Local rotations (n_joints, 4) wxyz and translations (n_joints, 3) of a tick, the root
+        travel and facing applied to the root joints (the arrays are reused on the next call)."""
+        dofs = state.dofs
+        rv, q, angle = self._rv, self._q, self._angle
+        rv[self._rot_at] = dofs[self._rot_cols]
+        np.sqrt(np.einsum("ij,ij->i", rv, rv), out=angle[:, 0])
+        half = 0.5 * angle
+        small = angle < 1e-8
+        k = np.where(small, 0.5 - angle**2 / 48.0, np.sin(half) / np.where(small, 1.0, angle))
+        np.cos(half, out=q[:, :1])
+        np.multiply(k, rv, out=q[:, 1:])
+        lr = self.rotations
+        np.matmul(self._rest_left, q[:, :, None], out=lr[:, :, None])
+        lt = self.translations
+        lt[:] = self._rest_t
+        if self._tr_cols.size:
+            lt[self._tr_at] += dofs[self._tr_cols]
+        roots = self._roots
+        yaw = quat.from_yaw(np.asarray(state.root_yaw, dtype=float))
+        lr[roots] = quat.mul(yaw, lr[roots])
+        lt[roots] = quat.rotate(yaw, lt[roots]) + np.asarray(state.root_position, dtype=float)
+        return lr, lt
+
+
 class LiveLoop:
     """Drive a :class:`Puppeteer` from a source and hand every output tick to the sinks.
 
@@ -188,6 +249,7 @@ class LiveLoop:
         self.unit_frames = int(puppeteer.model.parameters.unit_frames)
         self.filter = OneEuroFilter((N_PERFORMER_JOINTS, 3), self.params.filter)
         self.ring = LatencyRing(self.params.ring_ticks)
+        self._pose = LivePose(puppeteer)
         self.counters: dict[str, int] = dict.fromkeys(self.COUNTERS, 0)
         self.labels: dict[str, int] = {}
         self._stop = threading.Event()
@@ -346,7 +408,7 @@ class LiveLoop:
         if state is None or state.tick == self._last_tick:  # the runtime has no tick due: nothing to send
             return
         self._last_tick = state.tick
-        lr, lt = self.puppeteer.local_pose(state)
+        lr, lt = self._pose(state)
         t_ready = time.perf_counter()
         tick = LiveTick(index=self.counters["ticks"], state=state, local_rotations=lr, local_translations=lt,
                         performer=joints, source_time_s=t, held=held, restarted=restarted)
