@@ -201,7 +201,7 @@ def _window(ring, lo: int, hi: int) -> dict:
 def run_soak(minutes: float, *, model=None, spec: str | Path = DEFAULT_SPEC, input_clip: str | Path = SOAK_INPUT,
              data_root: str | Path | None = None, rate_hz: float = 120.0, pace: float = 1.0, fmt: str = "json",
              warmup_s: float | None = None, window_s: float | None = None, reader_thread: bool = True,
-             progress=None) -> dict:
+             realtime: bool = False, progress=None) -> dict:
     """Soak the live path: ``minutes`` of a 120 Hz performance through UDP, filter, runtime and OSC.
 
     A peer process (:func:`soak_peer`) replays ``input_clip`` in a loop (timestamps at
@@ -224,6 +224,9 @@ def run_soak(minutes: float, *, model=None, spec: str | Path = DEFAULT_SPEC, inp
     window_s : length of the first and last latency windows, stream seconds; default 5 minutes,
         or a fifth of what follows the warm-up when that is shorter.
     reader_thread : read the socket in a thread of its own (see :class:`~creature_puppet.io.sources.UdpSource`).
+    realtime : run the loop under real-time scheduling when the OS grants it
+        (:func:`~creature_puppet.runtime.live.live_thread_settings`; ``realtime`` in the result
+        says whether it did).
     progress : optional callable given a line of text now and then (every ~10 % of the run).
 
     Returns
@@ -307,7 +310,7 @@ def run_soak(minutes: float, *, model=None, spec: str | Path = DEFAULT_SPEC, inp
         sink = CreatureOscSink(model, "127.0.0.1", rx_port)
         loop = LiveLoop(Puppeteer(model, performer_height_m=float(motion.calibration().height_m)), src, [sink],
                         params=params)
-        with live_thread_settings():
+        with live_thread_settings(realtime=realtime) as granted:
             th = threading.Thread(target=lambda: out.update(loop.run()), name="soak-live", daemon=True)
             gc.callbacks.append(on_gc)
             try:
@@ -371,7 +374,7 @@ def run_soak(minutes: float, *, model=None, spec: str | Path = DEFAULT_SPEC, inp
     result = {
         "minutes": minutes, "stream_s": round(stream_s, 3), "pace": pace, "rate_hz": rate_hz, "fps": fps,
         "wall_s": round(wall_s, 2), "model": getattr(model, "name", ""), "input": str(input_clip), "format": fmt,
-        "warmup_s": warm_s, "window_s": round(win_s, 3),
+        "warmup_s": warm_s, "window_s": round(win_s, 3), "realtime": granted,
         "frames": frames, "ticks": out["ticks"], "held_ticks": c["held_ticks"], "restarts": c["restarts"],
         "bundles": {"sent": sink.counters["bundles"], "send_errors": sink.counters["send_errors"],
                     "received": receiver["bundles"], "other": receiver["other"]},
@@ -412,7 +415,8 @@ def format_soak(r: dict) -> str:
     gc_line = ", ".join(f"gen{g} {s['collections']} (max {s['max_ms']:.2f} ms)" for g, s in r["gc"].items())
     lines = [
         f"soak: {r['minutes']:g} min of a {r['rate_hz']:g} Hz stream ({r['input']}, looped, {r['format']}) "
-        f"in {r['wall_s']:.0f} s wall (pace {r['pace']:g}x), model {r['model']}",
+        f"in {r['wall_s']:.0f} s wall (pace {r['pace']:g}x{', real-time scheduling' if r.get('realtime') else ''}), "
+        f"model {r['model']}",
         f"frames: sent {f['sent']}, used {f['used']}, lost {f['lost']} (dropped oldest {f.get('dropped_oldest', 0)}, "
         f"malformed {f.get('malformed', 0)}); {r['ticks']} ticks ({r['held_ticks']} held, {r['restarts']} restarts), "
         f"bundles sent {b['sent']}, received {b['received']}",

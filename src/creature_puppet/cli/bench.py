@@ -40,7 +40,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
         say = (lambda m: print(m, file=sys.stderr, flush=True)) if not args.json else None
         result = run_soak(args.soak, model=args.model, spec=args.spec, input_clip=args.input or SOAK_INPUT,
-                          data_root=args.data_root, pace=args.pace, progress=say)
+                          data_root=args.data_root, pace=args.pace, realtime=args.realtime, progress=say)
         print(json.dumps(result, indent=1) if args.json else format_soak(result))
         return 0 if result["passed"] else 1
     from ..bench import format_bench, run_bench
@@ -75,6 +75,8 @@ def register(sub) -> None:
     p.add_argument("--pace", type=_positive, default=1.0, metavar="X",
                    help="with --soak: send X times faster than real time (timestamps stay 120 Hz; default 1)")
     p.add_argument("--model", metavar="FILE.puppet", help="with --soak: this model instead of training --spec")
+    p.add_argument("--realtime", action="store_true",
+                   help="with --soak: run the loop with real-time scheduling when the OS grants it (as live --realtime)")
     p.add_argument("--json", action="store_true", help="print JSON")
     add_data_root(p)
     p.set_defaults(func=cmd_bench)

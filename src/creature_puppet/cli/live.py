@@ -88,7 +88,10 @@ def cmd_live(args: argparse.Namespace) -> int:
     if threading.current_thread() is threading.main_thread():
         previous = signal.signal(signal.SIGINT, lambda *_: loop.stop())
     try:
-        with live_thread_settings():  # the GIL switch interval (and what else the loop needs)
+        with live_thread_settings(realtime=args.realtime) as granted:  # GIL switch interval, scheduling
+            if args.realtime:
+                say("  real-time scheduling: " + ("on (SCHED_FIFO)" if granted else
+                                                  "refused by the OS (needs root, CAP_SYS_NICE or an rtprio limit)"))
             summary = loop.run(duration_s=args.duration)
     finally:
         if previous is not None:
@@ -183,6 +186,9 @@ def register(sub) -> None:
                    help=f"no frame for S seconds: keep ticking with the last pose held (default {DEFAULT_HOLD_AFTER_S:g})")
     g.add_argument("--restart-after", type=float, default=DEFAULT_RESTART_AFTER_S, metavar="S",
                    help=f"a gap over S seconds restarts the unit buffer and graph walk (default {DEFAULT_RESTART_AFTER_S:g})")
+    p.add_argument("--realtime", action="store_true",
+                   help="ask the OS for real-time scheduling (Linux SCHED_FIFO; needs root, CAP_SYS_NICE or an rtprio "
+                   "limit): on a busy machine it keeps the scheduler's waits out of the latency")
     p.add_argument("-q", "--quiet", action="store_true", help="no start-up lines on stderr")
     add_performer_options(p)
     p.set_defaults(func=cmd_live)

@@ -45,6 +45,7 @@ A sink is any object with ``send(tick: LiveTick) -> None`` (never blocking) and
 
 from __future__ import annotations
 
+import os
 import sys
 import threading
 import time
@@ -149,21 +150,47 @@ class LatencyRing:
 LIVE_SWITCH_INTERVAL_S: float = 0.0005
 
 
+#: The real-time priority ``live --realtime`` asks for (SCHED_FIFO 1: above every normal process,
+#: below the kernel's own real-time threads).
+LIVE_RT_PRIORITY: int = 1
+
+
 @contextmanager
-def live_thread_settings():
-    """Interpreter settings for a live loop, restored on exit (``creature-puppet live`` and the
-    soak run the loop inside it).
+def live_thread_settings(realtime: bool = False):
+    """Interpreter and scheduler settings for a live loop, restored on exit (``creature-puppet
+    live`` and the soak run the loop inside it); yields whether real-time scheduling was granted.
 
     The UDP reader thread and the tick thread share the GIL: at the default 5 ms switch interval a
     datagram arriving during a tick waits up to 5 ms for its reader (measured: queue p99 4.2 ms),
     so the interval is :data:`LIVE_SWITCH_INTERVAL_S`.
+
+    ``realtime``: ask the OS to schedule the calling thread, and the threads it starts from now
+    on (the loop's, the UDP reader), first-in first-out at :data:`LIVE_RT_PRIORITY` (Linux
+    ``SCHED_FIFO``; needs root, ``CAP_SYS_NICE`` or an ``rtprio`` limit). On a busy machine the
+    p99 is the time the tick thread waits for a CPU, not its work: measured under a load of 6-8
+    on 2 cores, latency p99 2.9 ms with it and 8-11 ms without (docs/live_latency.md). Nothing
+    changes when it is refused (the yield is False).
     """
     switch = sys.getswitchinterval()
     sys.setswitchinterval(min(switch, LIVE_SWITCH_INTERVAL_S))
+    granted = False
+    before = None
+    if realtime and hasattr(os, "sched_setscheduler"):
+        try:
+            before = (os.sched_getscheduler(0), os.sched_getparam(0))
+            os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(LIVE_RT_PRIORITY))
+            granted = True
+        except (OSError, AttributeError):
+            granted = False
     try:
-        yield
+        yield granted
     finally:
         sys.setswitchinterval(switch)
+        if granted and before is not None:
+            try:
+                os.sched_setscheduler(0, before[0], before[1])
+            except OSError:
+                pass
 
 
 def _left_matrices(q: np.ndarray) -> np.ndarray:
