@@ -4,8 +4,8 @@
 Targets (issue 11): per output tick, from the arrival of the frame that completes it to the OSC
 bundle handed to the socket, median <= 2 ms and p99 <= 5 ms; no valid frame lost. Run:
 `PYTHONPATH=src python -m pytest benchmarks/test_live_bench.py -s` (prints the figures;
-`LIVE_BENCH_S=20` shortens it). On a loaded machine the p99 measures the scheduler: compare
-with `uptime`.
+`LIVE_BENCH_S=20` shortens it; `LIVE_BENCH_REALTIME=1` runs `live --realtime`). On a loaded
+machine the p99 measures the scheduler: compare with `uptime`, and see docs/live_latency.md.
 """
 
 import json
@@ -44,7 +44,8 @@ def test_live_latency_udp_120hz(data_root, tmp_path):
     rx_port = int(drain.stdout.readline())
     stats = tmp_path / "stats.json"
     live = subprocess.Popen(cli + ["live", str(model_path), "--source", "udp://127.0.0.1:0", "--osc",
-                                   f"127.0.0.1:{rx_port}", "--stats", str(stats), "--duration", str(seconds + 8)],
+                                   f"127.0.0.1:{rx_port}", "--stats", str(stats), "--duration", str(seconds + 8),
+                                   *(["--realtime"] if os.environ.get("LIVE_BENCH_REALTIME") else [])],
                             stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True, env=env)
     line = live.stderr.readline()
     port = int(line.strip().rsplit(":", 1)[1])
