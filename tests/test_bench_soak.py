@@ -8,8 +8,8 @@ time. The full-length soaks are `creature-puppet bench --soak 30` (figures in th
 Asserted: no valid frame lost, one bundle received per tick, resident memory growth after warm-up
 under 5 MB, and the p99 of the per-tick CPU time (the tick's own work, :func:`time.thread_time`)
 of the last fifth within 20 % of the first. The p99 of the wall latency is reported beside it but
-not asserted: on this shared 2-core machine it measures the other processes (scheduler waits of
-10-30 ms under a load of 6), not the code.
+not asserted: on this shared 2-core machine it measures the other processes (the tick thread's
+run-queue waits reach 7-24 ms at the p99 under a load of 6-8: docs/live_latency.md), not the code.
 """
 
 from __future__ import annotations
