@@ -32,7 +32,8 @@ def test_a_minute_of_120_hz_stream_loses_nothing_and_does_not_grow(soak):
     print("\n" + format_soak(r))
     f = r["frames"]
     assert f["sent"] == 60 * 120 and f["used"] == f["sent"] and f["lost"] == 0
-    assert f["dropped_oldest"] == f["malformed"] == f["oversized"] == 0
+    assert f["dropped_oldest"] == f["malformed"] == f["oversized"] == f["kernel_dropped"] == 0
+    assert r["dropped_by_loop"] == {"duplicate": 0, "out_of_order": 0, "late": 0, "incomplete": 0}
     # one output tick per internal tick of the stream (30 fps), every one received as a bundle
     assert r["ticks"] == (f["sent"] - 1) // 4 + 1
     assert r["bundles"]["received"] == r["bundles"]["sent"] == r["ticks"]

@@ -231,7 +231,8 @@ def run_soak(minutes: float, *, model=None, spec: str | Path = DEFAULT_SPEC, inp
 
     Returns
     -------
-    dict — ``frames`` (sent, used, lost, the source's counters), ``ticks``, ``bundles``
+    dict — ``frames`` (sent, used, lost, the source's counters), ``dropped_by_loop`` (duplicate,
+    out of order, late, incomplete), ``ticks``, ``bundles``
     (sent, received), ``memory_mb`` (after warm-up, end, max after warm-up, growth, a series),
     ``latency`` (the whole run's :meth:`LatencyRing.summary`), ``windows`` (first, last, drifts),
     ``gc`` (collections per generation with their total and longest pause), ``load_avg``,
@@ -376,6 +377,7 @@ def run_soak(minutes: float, *, model=None, spec: str | Path = DEFAULT_SPEC, inp
         "wall_s": round(wall_s, 2), "model": getattr(model, "name", ""), "input": str(input_clip), "format": fmt,
         "warmup_s": warm_s, "window_s": round(win_s, 3), "realtime": granted,
         "frames": frames, "ticks": out["ticks"], "held_ticks": c["held_ticks"], "restarts": c["restarts"],
+        "dropped_by_loop": {k: c[k] for k in ("duplicate", "out_of_order", "late", "incomplete")},
         "bundles": {"sent": sink.counters["bundles"], "send_errors": sink.counters["send_errors"],
                     "received": receiver["bundles"], "other": receiver["other"]},
         "memory_mb": mem,
@@ -418,7 +420,8 @@ def format_soak(r: dict) -> str:
         f"in {r['wall_s']:.0f} s wall (pace {r['pace']:g}x{', real-time scheduling' if r.get('realtime') else ''}), "
         f"model {r['model']}",
         f"frames: sent {f['sent']}, used {f['used']}, lost {f['lost']} (dropped oldest {f.get('dropped_oldest', 0)}, "
-        f"malformed {f.get('malformed', 0)}); {r['ticks']} ticks ({r['held_ticks']} held, {r['restarts']} restarts), "
+        f"malformed {f.get('malformed', 0)}, kernel {f.get('kernel_dropped', 0)}, late {r['dropped_by_loop']['late']}); "
+        f"{r['ticks']} ticks ({r['held_ticks']} held, {r['restarts']} restarts), "
         f"bundles sent {b['sent']}, received {b['received']}",
         f"resident memory: {m['warm']:.1f} MB after {r['warmup_s']:g} s warm-up, {m['end']:.1f} MB at the end "
         f"(growth {m['growth']:+.2f} MB, max {m['max_after_warmup']:.1f} MB)",
