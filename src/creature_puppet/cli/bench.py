@@ -4,8 +4,6 @@ a long live session's lost frames, memory growth and latency drift."""
 from __future__ import annotations
 
 import argparse
-import json
-import sys
 
 from .options import add_data_root
 
@@ -33,6 +31,9 @@ def _positive(text: str) -> float:
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
+    import json
+    import sys
+
     from ..bench import DEFAULT_INPUT, SOAK_INPUT
 
     if args.soak is not None:

@@ -207,10 +207,11 @@ class LivePose:
 
     Parameters
     ----------
-    puppeteer : Puppeteer — its model's skeleton and DOF table.
+    puppeteer : Puppeteer — its model's skeleton and DOF table (kept as :attr:`puppeteer`).
     """
 
     def __init__(self, puppeteer: Puppeteer):
+        self.puppeteer = puppeteer
         sk = puppeteer.model.character.skeleton
         table = puppeteer.table
         rot = ~np.asarray(table.is_translation, dtype=bool)
@@ -435,6 +436,8 @@ class LiveLoop:
         if state is None or state.tick == self._last_tick:  # the runtime has no tick due: nothing to send
             return
         self._last_tick = state.tick
+        if self._pose.puppeteer is not self.puppeteer:  # the loop was given another model
+            self._pose = LivePose(self.puppeteer)
         lr, lt = self._pose(state)
         t_ready = time.perf_counter()
         tick = LiveTick(index=self.counters["ticks"], state=state, local_rotations=lr, local_translations=lt,
