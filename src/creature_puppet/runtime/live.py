@@ -21,7 +21,9 @@ Stream faults keep the output going, and every repair is counted (:attr:`LiveLoo
 * when no frame arrives for ``hold_after_s`` the loop keeps ticking on the source clock (mapped
   to ``perf_counter`` by the smallest arrival delay seen, ``hold_after_s`` behind) with the last
   pose held (``held_ticks``); when frames come back the stream resumes from the held pose (the
-  ticks between the held ones and the new frame come at once);
+  ticks between the held ones and the new frame come at once); an empty poll that returns long
+  after its timeout (this process was off a core: ``stalls``) does not start a hold, so that a
+  reader thread stalled with it can first hand over what has arrived meanwhile;
 * a gap longer than ``restart_after_s`` between two frames (or a jump back in time by more than
   that: a sender that restarted) restarts the runtime (:meth:`Puppeteer.reset`: the unit buffer
   and the graph walk start over, the performer calibration is kept) and the filter
@@ -266,7 +268,7 @@ class LiveLoop:
     """
 
     COUNTERS = ("frames_in", "frames_used", "duplicate", "out_of_order", "late", "incomplete", "frames_repaired",
-                "joints_held", "held_ticks", "restarts", "ticks")
+                "joints_held", "held_ticks", "restarts", "ticks", "stalls")
 
     def __init__(self, puppeteer: Puppeteer, source, sinks=(), *, params: LiveParameters | None = None):
         self.puppeteer = puppeteer
@@ -323,13 +325,19 @@ class LiveLoop:
                     break
                 wait = min(self.dt, 0.05) if deadline is None else max(0.0, min(self.dt, 0.05, deadline - now))
                 frame = src.get(wait)
+                polled = time.perf_counter()
+                # this thread was off a core (the get took far longer than its wait): the source's
+                # reader may have been too, so an empty get is no sign of a gap yet
+                stalled = polled - now > wait + 0.25 * self.params.hold_after_s
+                if stalled:
+                    self.counters["stalls"] += 1
                 if frame is not None:
-                    self._on_frame(frame, time.perf_counter(), time.thread_time())
+                    self._on_frame(frame, polled, time.thread_time())
                 elif src.ended:
                     self.stop_reason = "source ended"
                     break
-                else:
-                    self._maybe_hold(time.perf_counter())
+                elif not stalled:
+                    self._maybe_hold(polled)
         finally:
             self.wall_s = time.perf_counter() - t_start
             src.close()
