@@ -48,7 +48,7 @@ def cmd_live(args: argparse.Namespace) -> int:
     from ..outputs.osc import VMC_PORT, CreatureOscSink, VmcSink, parse_host_port
     from ..outputs.record import Recorder
     from ..runtime import Puppeteer
-    from ..runtime.live import LiveLoop, LiveParameters, format_summary
+    from ..runtime.live import LiveLoop, LiveParameters, format_summary, live_thread_settings
 
     models = [load_model(m) for m in args.model]
     model = models[0]
@@ -104,14 +104,13 @@ def cmd_live(args: argparse.Namespace) -> int:
     previous = None
     if threading.current_thread() is threading.main_thread():
         previous = signal.signal(signal.SIGINT, lambda *_: loop.stop())
-    # the UDP reader thread and the tick thread share the GIL: at the default 5 ms switch interval a
-    # datagram arriving during a tick waits up to 5 ms for its reader (measured: queue p99 4.2 ms)
-    switch = sys.getswitchinterval()
-    sys.setswitchinterval(min(switch, 0.0005))
     try:
-        summary = loop.run(duration_s=args.duration)
+        with live_thread_settings(realtime=args.realtime) as granted:  # GIL switch interval, scheduling
+            if args.realtime:
+                say("  real-time scheduling: " + ("on (SCHED_FIFO)" if granted else
+                                                  "refused by the OS (needs root, CAP_SYS_NICE or an rtprio limit)"))
+            summary = loop.run(duration_s=args.duration)
     finally:
-        sys.setswitchinterval(switch)
         if previous is not None:
             signal.signal(signal.SIGINT, previous)
     summary["sinks"] = {type(getattr(s, "sink", s)).__name__: s.counters for s in loop.sinks}
@@ -240,6 +239,9 @@ def register(sub) -> None:
                    help=f"no frame for S seconds: keep ticking with the last pose held (default {DEFAULT_HOLD_AFTER_S:g})")
     g.add_argument("--restart-after", type=float, default=DEFAULT_RESTART_AFTER_S, metavar="S",
                    help=f"a gap over S seconds restarts the unit buffer and graph walk (default {DEFAULT_RESTART_AFTER_S:g})")
+    p.add_argument("--realtime", action="store_true",
+                   help="ask the OS for real-time scheduling (Linux SCHED_FIFO; needs root, CAP_SYS_NICE or an rtprio "
+                   "limit): on a busy machine it keeps the scheduler's waits out of the latency")
     p.add_argument("-q", "--quiet", action="store_true", help="no start-up lines on stderr")
     add_performer_options(p)
     p.set_defaults(func=cmd_live)

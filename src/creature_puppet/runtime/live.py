@@ -21,7 +21,9 @@ Stream faults keep the output going, and every repair is counted (:attr:`LiveLoo
 * when no frame arrives for ``hold_after_s`` the loop keeps ticking on the source clock (mapped
   to ``perf_counter`` by the smallest arrival delay seen, ``hold_after_s`` behind) with the last
   pose held (``held_ticks``); when frames come back the stream resumes from the held pose (the
-  ticks between the held ones and the new frame come at once);
+  ticks between the held ones and the new frame come at once); an empty poll that returns long
+  after its timeout (this process was off a core: ``stalls``) does not start a hold, so that a
+  reader thread stalled with it can first hand over what has arrived meanwhile;
 * a gap longer than ``restart_after_s`` between two frames (or a jump back in time by more than
   that: a sender that restarted) restarts the runtime (:meth:`Puppeteer.reset`: the unit buffer
   and the graph walk start over, the performer calibration is kept) and the filter
@@ -30,7 +32,9 @@ Stream faults keep the output going, and every repair is counted (:attr:`LiveLoo
 Latency per output tick, kept in a ring (:class:`LatencyRing`) and summarised as median / p99 /
 max: ``queue`` (frame arrival -> picked up by this thread), ``compute`` (-> runtime state ready),
 ``output`` (-> last sink handed its packet), ``latency`` (arrival -> output sent, the sum) and
-``wait_resample`` (source time between the grid time and the frame that completed it). The unit
+``wait_resample`` (source time between the grid time and the frame that completed it) and
+``cpu`` (CPU time of this thread from pick-up to sent, :func:`time.thread_time`: the work of the
+tick without the waits for the scheduler or the GIL, what a soak compares over hours). The unit
 buffer adds a fixed label delay of ``unit_frames / fps`` (reported as ``unit_buffer_s``).
 
 Stop is one path: :meth:`LiveLoop.stop` (Ctrl-C in the command line), ``duration_s`` or a
@@ -43,13 +47,17 @@ A sink is any object with ``send(tick: LiveTick) -> None`` (never blocking) and
 
 from __future__ import annotations
 
+import os
+import sys
 import threading
 import time
 from collections import deque
+from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from ..core import quat
 from ..core.conventions import N_PERFORMER_JOINTS, PERFORMER_INDEX
 from .defaults import DEFAULT_HOLD_AFTER_S, DEFAULT_RESTART_AFTER_S
 from .filter import OneEuroFilter, OneEuroParameters
@@ -108,14 +116,14 @@ class LatencyRing:
     """Per-tick timings, the latest ``size`` ticks, in preallocated arrays (seconds; NaN where a
     tick had no input frame, e.g. a held tick)."""
 
-    NAMES = ("latency", "queue", "compute", "output", "wait_resample")
+    NAMES = ("latency", "queue", "compute", "output", "wait_resample", "cpu")
 
     def __init__(self, size: int):
         self.size = int(size)
         self.data = np.full((len(self.NAMES), self.size), np.nan)
         self.count = 0
 
-    def add(self, values: tuple[float, float, float, float, float]) -> None:
+    def add(self, values: tuple[float, float, float, float, float, float]) -> None:
         self.data[:, self.count % self.size] = values
         self.count += 1
 
@@ -141,6 +149,114 @@ class LatencyRing:
         return {name: [round(float(v) * 1e3, 5) for v in self.data[i, order]] for i, name in enumerate(self.NAMES)}
 
 
+#: The interpreter's thread switch interval while a live loop runs, seconds (Python's default is 5 ms).
+LIVE_SWITCH_INTERVAL_S: float = 0.0005
+
+
+#: The real-time priority ``live --realtime`` asks for (SCHED_FIFO 1: above every normal process,
+#: below the kernel's own real-time threads).
+LIVE_RT_PRIORITY: int = 1
+
+
+@contextmanager
+def live_thread_settings(realtime: bool = False):
+    """Interpreter and scheduler settings for a live loop, restored on exit (``creature-puppet
+    live`` and the soak run the loop inside it); yields whether real-time scheduling was granted.
+
+    The UDP reader thread and the tick thread share the GIL: at the default 5 ms switch interval a
+    datagram arriving during a tick waits up to 5 ms for its reader (measured: queue p99 4.2 ms),
+    so the interval is :data:`LIVE_SWITCH_INTERVAL_S`.
+
+    ``realtime``: ask the OS to schedule the calling thread, and the threads it starts from now
+    on (the loop's, the UDP reader), first-in first-out at :data:`LIVE_RT_PRIORITY` (Linux
+    ``SCHED_FIFO``; needs root, ``CAP_SYS_NICE`` or an ``rtprio`` limit). On a busy machine the
+    p99 is the time the tick thread waits for a CPU, not its work: measured under a load of 6-8
+    on 2 cores, latency p99 2.9 ms with it and 8-11 ms without (docs/live_latency.md). Nothing
+    changes when it is refused (the yield is False).
+    """
+    switch = sys.getswitchinterval()
+    sys.setswitchinterval(min(switch, LIVE_SWITCH_INTERVAL_S))
+    granted = False
+    before = None
+    if realtime and hasattr(os, "sched_setscheduler"):
+        try:
+            before = (os.sched_getscheduler(0), os.sched_getparam(0))
+            os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(LIVE_RT_PRIORITY))
+            granted = True
+        except (OSError, AttributeError):
+            granted = False
+    try:
+        yield granted
+    finally:
+        sys.setswitchinterval(switch)
+        if granted and before is not None:
+            try:
+                os.sched_setscheduler(0, before[0], before[1])
+            except OSError:
+                pass
+
+
+def _left_matrices(q: np.ndarray) -> np.ndarray:
+    """(n, 4) wxyz -> (n, 4, 4): ``M[k] @ b == quat.mul(q[k], b)`` (the left Hamilton product)."""
+    w, x, y, z = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
+    return np.stack([np.stack([w, -x, -y, -z], -1), np.stack([x, w, -z, y], -1),
+                     np.stack([y, z, w, -x], -1), np.stack([z, -y, x, w], -1)], axis=1)
+
+
+class LivePose:
+    """:meth:`Puppeteer.local_pose` for one tick on preallocated buffers: the same numbers (to
+    rounding) in fewer numpy calls, the rest rotations folded into constant 4 x 4 matrices
+    (measured on the Fox, CPU time per tick: 132 us -> 82 us; docs/live_latency.md).
+
+    Parameters
+    ----------
+    puppeteer : Puppeteer — its model's skeleton and DOF table (kept as :attr:`puppeteer`).
+    """
+
+    def __init__(self, puppeteer: Puppeteer):
+        self.puppeteer = puppeteer
+        sk = puppeteer.model.character.skeleton
+        table = puppeteer.table
+        rot = ~np.asarray(table.is_translation, dtype=bool)
+        self._rot_cols = np.flatnonzero(rot)
+        self._rot_at = (np.asarray(table.joints)[rot], np.asarray(table.components)[rot])
+        self._tr_cols = np.flatnonzero(~rot)
+        self._tr_at = (np.asarray(table.joints)[~rot], np.asarray(table.components)[~rot])
+        self._rest_left = _left_matrices(np.asarray(sk.rest_rotations, dtype=float))
+        self._rest_t = np.asarray(sk.rest_translations, dtype=float).copy()
+        self._roots = np.flatnonzero(np.asarray(sk.parents) < 0)
+        n = sk.n_joints
+        self._rv = np.zeros((n, 3))
+        self._q = np.zeros((n, 4))
+        self._angle = np.zeros((n, 1))
+        self.rotations = np.zeros((n, 4))
+        self.translations = np.zeros((n, 3))
+
+    def __call__(self, state: PuppetState) -> tuple[np.ndarray, np.ndarray]:
+        """Local rotations (n_joints, 4) wxyz and translations (n_joints, 3) of a tick, the root
+        travel and facing applied to the root joints (the arrays are reused on the next call)."""
+        dofs = state.dofs
+        rv, q, angle = self._rv, self._q, self._angle
+        rv[self._rot_at] = dofs[self._rot_cols]
+        np.sqrt(np.einsum("ij,ij->i", rv, rv), out=angle[:, 0])
+        half = 0.5 * angle
+        small = angle < 1e-8
+        k = np.where(small, 0.5 - angle**2 / 48.0, np.sin(half) / np.where(small, 1.0, angle))
+        np.cos(half, out=q[:, :1])
+        np.multiply(k, rv, out=q[:, 1:])
+        lr = self.rotations
+        np.matmul(self._rest_left, q[:, :, None], out=lr[:, :, None])
+        lt = self.translations
+        lt[:] = self._rest_t
+        if self._tr_cols.size:
+            lt[self._tr_at] += dofs[self._tr_cols]
+        roots = self._roots
+        yaw = quat.from_yaw(np.asarray(state.root_yaw, dtype=float))
+        lr[roots] = quat.mul(yaw, lr[roots])
+        lt[roots] = quat.rotate(yaw, lt[roots]) + np.asarray(state.root_position, dtype=float)
+        return lr, lt
+
+
 class LiveLoop:
     """Drive a :class:`Puppeteer` from a source and hand every output tick to the sinks.
 
@@ -153,7 +269,7 @@ class LiveLoop:
     """
 
     COUNTERS = ("frames_in", "frames_used", "duplicate", "out_of_order", "late", "incomplete", "frames_repaired",
-                "joints_held", "held_ticks", "restarts", "ticks")
+                "joints_held", "held_ticks", "restarts", "ticks", "stalls")
 
     def __init__(self, puppeteer: Puppeteer, source, sinks=(), *, params: LiveParameters | None = None):
         self.puppeteer = puppeteer
@@ -164,6 +280,7 @@ class LiveLoop:
         self.unit_frames = int(puppeteer.model.parameters.unit_frames)
         self.filter = OneEuroFilter((N_PERFORMER_JOINTS, 3), self.params.filter)
         self.ring = LatencyRing(self.params.ring_ticks)
+        self._pose = LivePose(puppeteer)
         self.counters: dict[str, int] = dict.fromkeys(self.COUNTERS, 0)
         self.labels: dict[str, int] = {}
         self._stop = threading.Event()
@@ -231,13 +348,19 @@ class LiveLoop:
                 while self._requests:
                     self._requests.popleft()()
                 frame = src.get(wait)
+                polled = time.perf_counter()
+                # this thread was off a core (the get took far longer than its wait): the source's
+                # reader may have been too, so an empty get is no sign of a gap yet
+                stalled = polled - now > wait + 0.25 * self.params.hold_after_s
+                if stalled:
+                    self.counters["stalls"] += 1
                 if frame is not None:
-                    self._on_frame(frame, time.perf_counter())
+                    self._on_frame(frame, polled, time.thread_time())
                 elif src.ended:
                     self.stop_reason = "source ended"
                     break
-                else:
-                    self._maybe_hold(time.perf_counter())
+                elif not stalled:
+                    self._maybe_hold(polled)
         finally:
             self.wall_s = time.perf_counter() - t_start
             src.close()
@@ -275,7 +398,7 @@ class LiveLoop:
         self._seen |= ok
         return True
 
-    def _on_frame(self, frame, picked_s: float) -> None:
+    def _on_frame(self, frame, picked_s: float, picked_cpu_s: float = 0.0) -> None:
         c = self.counters
         c["frames_in"] += 1
         t = float(frame.t)
@@ -306,7 +429,7 @@ class LiveLoop:
         self._offset = min(self._offset, frame.arrival_s - t)
         self._last_real_t = t
         self._last_arrival = frame.arrival_s
-        timing = (frame.arrival_s, picked_s)
+        timing = (frame.arrival_s, picked_s, picked_cpu_s)
         if self._prev_t is None:
             self._next_t = t
             self._emit(joints, t, t, timing, held=False, restarted=restart)
@@ -339,24 +462,29 @@ class LiveLoop:
 
     def _emit(self, joints: np.ndarray, t: float, frame_t: float | None, timing, *, held: bool, restarted: bool) -> None:
         t_compute = time.perf_counter()
+        cpu_compute = time.thread_time()
         state = self.puppeteer.step(joints, t)
         if state is None or state.tick == self._last_tick:  # the runtime has no tick due: nothing to send
             return
         self._last_tick = state.tick
-        lr, lt = self.puppeteer.local_pose(state)
+        if self._pose.puppeteer is not self.puppeteer:  # the loop was given another model
+            self._pose = LivePose(self.puppeteer)
+        lr, lt = self._pose(state)
         t_ready = time.perf_counter()
         tick = LiveTick(index=self.counters["ticks"], state=state, local_rotations=lr, local_translations=lt,
                         performer=joints, source_time_s=t, held=held, restarted=restarted)
         for s in self.sinks:
             s.send(tick)
         t_sent = time.perf_counter()
+        cpu_sent = time.thread_time()
         self.counters["ticks"] += 1
         self.labels[state.label] = self.labels.get(state.label, 0) + 1
         if timing is None:
-            self.ring.add((np.nan, np.nan, t_ready - t_compute, t_sent - t_ready, np.nan))
+            self.ring.add((np.nan, np.nan, t_ready - t_compute, t_sent - t_ready, np.nan, cpu_sent - cpu_compute))
         else:
-            arrival, picked = timing
-            self.ring.add((t_sent - arrival, picked - arrival, t_ready - picked, t_sent - t_ready, frame_t - t))
+            arrival, picked, picked_cpu = timing
+            self.ring.add((t_sent - arrival, picked - arrival, t_ready - picked, t_sent - t_ready, frame_t - t,
+                           cpu_sent - picked_cpu))
 
     # ------------------------------------------------------------------ report
     def summary(self) -> dict:
