@@ -20,6 +20,18 @@ def test_arrival_is_when_the_kernel_received_the_datagram_not_when_it_was_read(d
     tx = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     try:
         src.start()
+        # Linux turns receive timestamping on a moment after the first socket asks for it (a
+        # deferred static-key switch; under load, tens of milliseconds): until then a datagram is
+        # stamped when it is read. Wait for that with probes before the measured burst.
+        deadline = time.perf_counter() + 5.0
+        while time.perf_counter() < deadline:
+            tx.sendto(frame_to_json(0.0, pos[0]), src.address)
+            time.sleep(0.05)
+            read_probe = time.perf_counter()
+            probe = src.get(1.0)
+            if probe is not None and probe.arrival_s < read_probe - 0.02:
+                break
+        src.counters.update(frames=0, datagrams=0)
         sent_at = []
         for k in range(5):
             sent_at.append(time.perf_counter())

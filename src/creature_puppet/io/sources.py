@@ -234,6 +234,8 @@ class UdpSource:
     Each frame's ``arrival_s`` is when the kernel received the datagram (``SO_TIMESTAMPNS`` on
     Linux, mapped onto ``time.perf_counter``; elsewhere the time it was read), so the live loop's
     latency counts every wait after the datagram reached the machine, in the kernel's buffer too.
+    Linux turns receive stamping on a moment after the first socket asks for it: the first
+    datagrams of a process may be stamped when they are read.
 
     Parameters
     ----------
