@@ -1,8 +1,8 @@
 """The soak of the live path (issue 16, long sessions): a 120 Hz performance looped through UDP,
 the One Euro filter, the runtime and the OSC sink, with a peer process sending and counting.
 
-`make test` runs 60 s of stream at a 4x accelerated clock (the sender paces at 480 datagrams/s,
-the timestamps stay 120 Hz and the loop runs on them): 1800 output ticks in about 15 s of wall
+`make test` runs 60 s of stream at a 6x accelerated clock (the sender paces at 720 datagrams/s,
+the timestamps stay 120 Hz and the loop runs on them): 1800 output ticks in about 10 s of wall
 time. The full-length soaks are `creature-puppet bench --soak 30` (figures in the closing note).
 
 Asserted: no valid frame lost, one bundle received per tick, resident memory growth after warm-up
@@ -27,7 +27,7 @@ def soak(fox_model, data_root):
     # windows of half the stream after the warm-up each (810 ticks), not the command's fifths (324):
     # a p99 over 324 ticks is their 4th-largest, and on this shared VM the CPU time of a tick is
     # inflated now and then by the host (measured: one run in five drifted by +31 % with fifths)
-    return run_soak(1.0, model=fox_model, data_root=data_root, pace=4.0, window_s=27.0)
+    return run_soak(1.0, model=fox_model, data_root=data_root, pace=6.0, window_s=27.0)
 
 
 def test_a_minute_of_120_hz_stream_loses_nothing_and_does_not_grow(soak):

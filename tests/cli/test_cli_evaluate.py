@@ -33,6 +33,7 @@ def test_classify_eval_leave_one_subject_out_fold(capsys, data_root):
     code, out, _ = run(capsys, "classify-eval", EXAMPLES / "fox.toml", "--protocol", "loso", "--groups",
                        "cmu-subject-7", "--window-stride", "40", "--data-root", data_root)
     assert code == 0 and "cyclic accuracy" in out and "cmu-subject-7" in out
+    assert "2 clips" in out and " 210 clips" in out  # tested on CMU 7's two, trained on the other 210 labelled
     acc = float(out.split("cyclic accuracy ")[1].split()[0])
     assert acc >= 0.8  # measured 0.875: the two misses are the T-pose first units of 07_06 and 07_12
 
@@ -49,9 +50,10 @@ def test_classify_eval_leave_one_subject_out_fold_on_a_few_clips(capsys, few_cli
 
 
 def test_classify_eval_clip_fold(capsys, data_root):
-    # one of 10 clip folds: 21 of the 212 labelled clips held out, trained on the other 191
+    # one of 10 clip folds: 21 of the 212 labelled clips held out, trained on the other 191 (the
+    # new design only: the old design's loop over the protocols is the one the few-clips tests run)
     code, out, err = run(capsys, "classify-eval", EXAMPLES / "fox.toml", "--protocol", "clips", "--groups",
-                         "clips-4", "--window-stride", "40", "--json", "--data-root", data_root)
+                         "clips-4", "--window-stride", "40", "--json", "--no-old-design", "--data-root", data_root)
     assert code == 0
     clips = json.loads(out)["clips"]
     (fold,) = clips["report"]["folds"]
@@ -59,18 +61,21 @@ def test_classify_eval_clip_fold(capsys, data_root):
     assert clips["report"]["protocol"] == "clip-folds" and clips["report"]["n_folds"] == 10
     assert set(clips["truths"]) == {"non_cyclic", "run", "walk"}  # stratified: every class in every fold
     assert clips["cyclic_accuracy"] >= 0.9 and clips["non_cyclic_accuracy"] >= 0.9
+    assert "clips_old_design" not in json.loads(out)
 
 
-def test_classify_eval_json_and_bad_input(capsys, data_root):
+def test_classify_eval_json_and_bad_input(capsys, data_root, few_clips_root):
     fox = EXAMPLES / "fox.toml"
     code, out, _ = run(capsys, "classify-eval", fox, "--protocol", "loso", "--groups", "cmu-subject-5",
-                       "--window-stride", "80", "--json", "--data-root", data_root)
+                       "--window-stride", "80", "--json", "--data-root", few_clips_root)
     assert code == 0
-    loso = json.loads(out)["loso"]  # strict JSON: a fold without non-cyclic units has null, not NaN
-    assert loso["classes"] == ["non_cyclic", "run", "walk"] and loso["truths"] == ["walk"]
-    assert sum(map(sum, loso["confusion"])) == 15 and loso["non_cyclic_accuracy"] is None
-    (fold,) = loso["report"]["folds"]
-    assert fold["group"] == "cmu-subject-5" and fold["n_train_clips"] == 211 and fold["fit_time_s"] > 0
+    result = json.loads(out)
+    for key in ("loso", "loso_old_design"):  # strict JSON: a fold without non-cyclic units has null, not NaN
+        loso = result[key]
+        assert loso["classes"] == ["non_cyclic", "run", "walk"] and loso["truths"] == ["walk"]
+        assert sum(map(sum, loso["confusion"])) == 15 and loso["non_cyclic_accuracy"] is None
+        (fold,) = loso["report"]["folds"]  # CMU 5's one walk held out, the other 16 labelled clips trained on
+        assert fold["group"] == "cmu-subject-5" and fold["n_train_clips"] == 16 and fold["fit_time_s"] > 0
     code, _, err = run(capsys, "classify-eval", fox, "--protocol", "loso", "--groups", "nobody", "--data-root", data_root)
     assert code == 2 and "nobody" in err and "cmu-subject-7" in err  # names the groups there are
     code, _, err = run(capsys, "classify-eval", fox, "--protocol", "spec", "--groups", "cmu-subject-5")
