@@ -1,5 +1,5 @@
 """Shared fixtures: the real data in ../shared/data (override with CREATURE_PUPPET_DATA), and the
-models every test package uses, each trained once per session.
+models every test package uses, each trained once per run (the pytest-xdist workers share it).
 
 Training is most of the suite's cost (the motion classifier's cross-validation above all): a test
 that needs the Fox model of ``examples/fox.toml`` or the demo model takes ``fox_model`` /
@@ -47,38 +47,54 @@ def fox_design(data_root):
     return load_design_data(load_spec(FOX_SPEC), data_root)
 
 
-@pytest.fixture(scope="session")
-def fox_model(data_root):
-    """The PuppetModel trained from examples/fox.toml on the shared data, once per session."""
+def _trained_once(tmp_path_factory, worker_id: str, name: str, spec, data_root=None) -> Path:
+    """The model of ``spec`` trained once per test run and saved as ``NAME.puppet``: under
+    pytest-xdist the first worker to ask trains it (a file lock in the run's temporary folder,
+    which the workers share) and the others read the file, so that two or three workers do not
+    each spend the training's seconds on the same model."""
+    import fcntl
+
+    from creature_puppet.model import save_model
     from creature_puppet.train import train
 
-    return train(FOX_SPEC, data_root=data_root)
-
-
-@pytest.fixture(scope="session")
-def fox_model_path(fox_model, tmp_path_factory) -> Path:
-    """``fox_model`` saved once as a .puppet file (read it; do not write over it)."""
-    from creature_puppet.model import save_model
-
-    path = tmp_path_factory.mktemp("fox_model") / "fox.puppet"
-    save_model(path, fox_model)
+    base = tmp_path_factory.getbasetemp()
+    folder = base if worker_id == "master" else base.parent  # parent: this run's, shared by its workers
+    path = folder / f"{name}.puppet"
+    with open(folder / f"{name}.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if not path.is_file():
+            save_model(path, train(spec, data_root=data_root))
     return path
 
 
 @pytest.fixture(scope="session")
-def demo_model():
-    """The PuppetModel trained from the embedded demo spec (no data files), once per session."""
+def fox_model_path(data_root, tmp_path_factory, worker_id) -> Path:
+    """The model trained from examples/fox.toml on the shared data, saved once per run as a
+    .puppet file (read it; do not write over it)."""
+    return _trained_once(tmp_path_factory, worker_id, "fox", FOX_SPEC, data_root)
+
+
+@pytest.fixture(scope="session")
+def fox_model(fox_model_path):
+    """The PuppetModel trained from examples/fox.toml on the shared data, once per run (read
+    from :func:`fox_model_path`: the file is what ``train`` writes and ``run`` reads)."""
+    from creature_puppet.model import load_model
+
+    return load_model(fox_model_path)
+
+
+@pytest.fixture(scope="session")
+def demo_model_path(tmp_path_factory, worker_id) -> Path:
+    """The model trained from the embedded demo spec (no data files), saved once per run as a
+    .puppet file (read it; do not write over it)."""
     from creature_puppet.demo import DEMO_SPEC
-    from creature_puppet.train import train
 
-    return train(DEMO_SPEC)
+    return _trained_once(tmp_path_factory, worker_id, "demo", DEMO_SPEC)
 
 
 @pytest.fixture(scope="session")
-def demo_model_path(demo_model, tmp_path_factory) -> Path:
-    """``demo_model`` saved once as a .puppet file (read it; do not write over it)."""
-    from creature_puppet.model import save_model
+def demo_model(demo_model_path):
+    """The PuppetModel trained from the embedded demo spec, once per run."""
+    from creature_puppet.model import load_model
 
-    path = tmp_path_factory.mktemp("demo_model") / "demo.puppet"
-    save_model(path, demo_model)
-    return path
+    return load_model(demo_model_path)

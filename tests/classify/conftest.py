@@ -1,5 +1,6 @@
-"""Shared fixtures of the classifier tests: the Fox spec's classifier (the one in the session's
-``fox_model``, tests/conftest.py) and the real held-out clips of the shared data."""
+"""Shared fixtures of the classifier tests: the Fox spec's classifier (fitted as ``train`` fits
+it: the fitted scikit-learn parts are kept, which a model read from its file does not have) and
+the real held-out clips of the shared data."""
 
 from __future__ import annotations
 
@@ -10,10 +11,12 @@ from creature_puppet.io.performer import read_performer
 
 
 @pytest.fixture(scope="session")
-def fox_classifier(fox_model):
-    """(classifier, report) trained on the Fox spec with the default settings: the classifier
-    of the session's Fox model (``train`` fits it with ``design_classifier``) and its report."""
-    return fox_model.classifier, fox_model.design["classifier"]
+def fox_classifier(fox_design):
+    """(classifier, report) fitted on the Fox spec with the default settings, as ``train`` fits
+    it (:func:`~creature_puppet.classify.design_classifier`)."""
+    from creature_puppet.classify import design_classifier
+
+    return design_classifier(fox_design)
 
 
 @pytest.fixture(scope="session")
