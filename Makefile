@@ -40,8 +40,10 @@ test-tools: tools/node_modules/.stamp
 	  else echo "make test needs Chromium (Debian: apt-get install chromium) for the viewer's browser test" >&2; exit 1; fi; }
 
 # pytest-xdist: two worker processes (the machine has two cores), each test file on one worker
-# (module fixtures are built once; the real-time live tests overlap the CPU-bound ones)
-PYTEST_WORKERS ?= -n 2 --dist loadfile
+# (module fixtures are built once; the real-time live tests overlap the CPU-bound ones), the
+# longest files first (tests/conftest.py SLOW_FILES_FIRST; xdist would otherwise deal the files
+# with the most tests first and a long one-test file last)
+PYTEST_WORKERS ?= -n 2 --dist loadfile --no-loadscope-reorder
 
 # make test: ruff, then every test but those marked slow (the full cross-validations of the
 # classifier over every labelled real clip); each slow check has a quick version in make test

@@ -20,6 +20,32 @@ FIXTURES = Path(__file__).resolve().parent / "data"
 FOX_SPEC = REPO_ROOT / "examples" / "fox.toml"
 
 
+#: The test files that take longest (``pytest --durations=0``, summed per file), in that order:
+#: they are handed to pytest-xdist's workers first (``--dist loadfile --no-loadscope-reorder``:
+#: each file runs on one worker), so that the many short files fill in at the end and the
+#: workers finish together rather than one waiting for a long file dealt out last.
+SLOW_FILES_FIRST = (
+    "tests/cli/test_cli_evaluate.py", "tests/runtime/test_live.py", "tests/outputs/test_viewer_browser.py",
+    "tests/cli/test_cli.py", "tests/test_bench_soak.py", "tests/outputs/test_vmc.py",
+    "tests/classify/test_classifier.py", "tests/outputs/test_blender_live.py", "tests/mapping/test_key_poses.py",
+    "tests/evaluation/test_classification.py", "tests/outputs/test_viewer.py", "tests/outputs/test_preview_mp4.py",
+)
+
+
+def pytest_collection_modifyitems(config, items) -> None:
+    """Move the items of :data:`SLOW_FILES_FIRST` to the front, in its order (a stable sort: the
+    order within each file, and of the other files, is kept)."""
+    rank = {name: k for k, name in enumerate(SLOW_FILES_FIRST)}
+
+    def key(item) -> int:
+        try:
+            return rank.get(item.path.relative_to(REPO_ROOT).as_posix(), len(rank))
+        except ValueError:  # a test outside the repository's tree
+            return len(rank)
+
+    items.sort(key=key)
+
+
 @pytest.fixture(scope="session")
 def data_root() -> Path:
     """The shared real data; the suite fails (never skips) when it is missing."""
