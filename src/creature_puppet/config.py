@@ -158,6 +158,16 @@ class Parameters:
     """learned hold: once the performer has left a cyclic motion briefly and come back (a pause at a step), a later change away from it waits up to the longest such excursion, at most this many ticks (0: off)"""
     smoothing_hold_memory: int = 150
     """learned hold: ticks an excursion is remembered"""
+    smoothing_still_frames: int = 6
+    """legs gate: a cyclic label gives way to ``non_cyclic`` only once the feet and the hip centre have been still over this many frames (0: off; at most ``unit_frames``)"""
+    smoothing_still_distance: float = 0.05
+    """legs gate: metres (at the reference stature) the feet and the hip centre may move between the two halves of those frames and count as still"""
+    smoothing_moving_hold: int = 15
+    """legs gate: longest delay, ticks, of a change to ``non_cyclic`` while the legs move"""
+    smoothing_cyclic_dwell: int = 4
+    """decisions a change from a settled cyclic motion to another must lead before it is reported"""
+    smoothing_cyclic_settle: int = 30
+    """ticks after which a cyclic motion is settled (``smoothing_cyclic_dwell`` applies)"""
 
 
 @dataclass(frozen=True)
@@ -347,14 +357,22 @@ def _parameters(table: dict, path: Path, where: str = "parameters.") -> Paramete
                 raise InputError("must be an integer >= 2", path, field=key)
             lo, hi = _PARAMETER_RANGES[f.name]
             kwargs[f.name] = whole_number(v, path, key, lo=int(lo), hi=int(hi))
-        elif f.name in ("recognition_hop", "smoothing_min_dwell", "smoothing_hold_memory"):
+        elif f.name in ("recognition_hop", "smoothing_min_dwell", "smoothing_hold_memory", "smoothing_cyclic_dwell"):
             if not isinstance(v, int) or isinstance(v, bool) or v < 1:
                 raise InputError("must be an integer >= 1", path, field=key)
             kwargs[f.name] = v
-        elif f.name == "smoothing_hold":
+        elif f.name in ("smoothing_hold", "smoothing_moving_hold", "smoothing_cyclic_settle"):
             if not isinstance(v, int) or isinstance(v, bool) or v < 0:
                 raise InputError("must be an integer >= 0", path, field=key)
             kwargs[f.name] = v
+        elif f.name == "smoothing_still_frames":
+            if not isinstance(v, int) or isinstance(v, bool) or v < 0 or v == 1:
+                raise InputError("must be 0 (off) or an integer >= 2", path, field=key)
+            kwargs[f.name] = v
+        elif f.name == "smoothing_still_distance":
+            if not isinstance(v, (int, float)) or isinstance(v, bool) or not 0 < v < 1:
+                raise InputError("must be a number of metres in (0, 1)", path, field=key)
+            kwargs[f.name] = float(v)
         elif f.name == "smoothing":
             if v not in ("filter", "ema", "none"):
                 raise InputError(f"must be \"filter\", \"ema\" or \"none\", got {v!r}", path, field=key)

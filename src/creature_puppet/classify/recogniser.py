@@ -13,17 +13,20 @@ labels equal the online recogniser's tick by tick. Before the L-th tick the wind
 with the first frame, as the runtime's ring buffer is. :func:`recognise_units` reads it at the
 last tick of each unit of L frames (what ``creature-puppet classify`` prints: the label the
 runtime holds at that tick).
+
+The smoother's legs gate (:func:`~creature_puppet.classify.smoothing.legs_moving`) reads the last
+``config.still_frames`` frames of the same window, at the performer's reference scale.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from ..core.calibration import PerformerCalibration
+from ..core.calibration import PerformerCalibration, reference_scale
 from ..core.conventions import N_PERFORMER_JOINTS, NON_CYCLIC
 from ..core.motion import PerformerMotion
 from .classifier import MotionClassifier
-from .smoothing import ClassSmoother, SmoothingConfig
+from .smoothing import ClassSmoother, SmoothingConfig, legs_moving
 from .units import unit_features, window_features
 
 
@@ -51,6 +54,10 @@ class SlidingRecogniser:
         self.window_frames = int(self.features.unit_frames)
         self.labels = tuple(str(c) for c in classifier.classes_)
         background = self.labels.index(NON_CYCLIC) if NON_CYCLIC in self.labels else None
+        if self.config.still_frames > self.window_frames:
+            raise ValueError(f"still_frames: the legs gate reads at most the window's {self.window_frames} frames, "
+                             f"got {self.config.still_frames}")
+        self._gate = background is not None and self.config.still_frames > 0
         self._smoother = ClassSmoother(len(self.labels), self.config, background)
         self.raw_proba = np.full(len(self.labels), 1.0 / len(self.labels))
         self.reset()
@@ -80,7 +87,11 @@ class SlidingRecogniser:
             return None
         x = window_features(window, self.fps, height_m=height_m, spec=self.features)
         _, self.raw_proba = self.classifier.predict_unit(x)
-        k, belief = self._smoother.update(self.raw_proba)
+        moving = None
+        if self._gate:
+            c = self.config
+            moving = bool(legs_moving(window, reference_scale(height_m), c.still_frames, c.still_distance))
+        k, belief = self._smoother.update(self.raw_proba, moving)
         return self.labels[k], belief.copy()
 
 
@@ -134,9 +145,17 @@ def recognise_clip(
     X = unit_features(padded, spec.fps, height_m=h, spec=spec)[ticks]
     raw = classifier.predict_proba(X)
     names = [str(c) for c in classes]
-    sm = ClassSmoother(classes.size, config, names.index(NON_CYCLIC) if NON_CYCLIC in names else None)
+    background = names.index(NON_CYCLIC) if NON_CYCLIC in names else None
+    sm = ClassSmoother(classes.size, config, background)
+    moving = [None] * ticks.size
+    if background is not None and config.still_frames > 0:
+        if config.still_frames > L:
+            raise ValueError(f"still_frames: the legs gate reads at most the window's {L} frames, got {config.still_frames}")
+        F = config.still_frames
+        idx = ticks[:, None] + (L - F) + np.arange(F)  # the last F frames of each decision's window
+        moving = legs_moving(padded[idx], reference_scale(h), F, config.still_distance).tolist()
     for j, t in enumerate(ticks):
-        k, b = sm.update(raw[j])
+        k, b = sm.update(raw[j], moving[j])
         stop = ticks[j + 1] if j + 1 < ticks.size else n
         labels[t:stop] = str(classes[k])
         proba[t:stop] = b

@@ -55,6 +55,11 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from ..core.conventions import PERFORMER_INDEX
+
+_LEFT_FOOT, _RIGHT_FOOT = PERFORMER_INDEX["l_foot"], PERFORMER_INDEX["r_foot"]
+_LEFT_HIP, _RIGHT_HIP = PERFORMER_INDEX["l_hip"], PERFORMER_INDEX["r_hip"]
+
 #: The smoothing methods (see the module docstring).
 SMOOTHING_METHODS = ("filter", "ema", "none")
 
@@ -83,6 +88,16 @@ class SmoothingConfig:
     hold : int — the learned hold's longest delay of a change away from a cyclic label, ticks
         (0: no hold). Needs the smoother's ``background``.
     hold_memory : int — how long an excursion is remembered, ticks.
+    still_frames : int — the legs gate: frames over which the feet and the hip centre must be
+        still before a cyclic label gives way to the background class (0: no gate; at most the
+        window's L). Needs the smoother's ``background`` and a ``moving`` flag per decision.
+    still_distance : float — the legs gate: metres (performer at the reference stature) that the
+        feet and the hip centre may move between the two halves of the last ``still_frames``
+        frames (their means) and still count as still.
+    moving_hold : int — the legs gate's longest delay of a change to the background class, ticks.
+    cyclic_dwell : int — decisions a change from one cyclic label to another must lead once the
+        current one has been reported for ``cyclic_settle`` ticks (1: at once).
+    cyclic_settle : int — ticks after which a cyclic label is settled (``cyclic_dwell`` applies).
     """
 
     hop: int = 3
@@ -97,6 +112,11 @@ class SmoothingConfig:
     shrink: float = 0.05
     hold: int = 15
     hold_memory: int = 150
+    still_frames: int = 6
+    still_distance: float = 0.05
+    moving_hold: int = 15
+    cyclic_dwell: int = 4
+    cyclic_settle: int = 30
 
     def __post_init__(self) -> None:
         if not (isinstance(self.hop, (int, np.integer)) and self.hop >= 1):
@@ -123,6 +143,16 @@ class SmoothingConfig:
             raise ValueError(f"hold: expected an integer >= 0, got {self.hold!r}")
         if not (isinstance(self.hold_memory, (int, np.integer)) and self.hold_memory >= 1):
             raise ValueError(f"hold_memory: expected an integer >= 1, got {self.hold_memory!r}")
+        for name in ("still_frames", "moving_hold", "cyclic_settle"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, np.integer)) and v >= 0):
+                raise ValueError(f"{name}: expected an integer >= 0, got {v!r}")
+        if self.still_frames == 1:
+            raise ValueError("still_frames: expected 0 (no gate) or at least 2 frames, got 1")
+        if not self.still_distance > 0:
+            raise ValueError(f"still_distance: must be positive, got {self.still_distance!r}")
+        if not (isinstance(self.cyclic_dwell, (int, np.integer)) and self.cyclic_dwell >= 1):
+            raise ValueError(f"cyclic_dwell: expected an integer >= 1, got {self.cyclic_dwell!r}")
 
     def to_dict(self) -> dict:
         """Plain data (for the model file's JSON)."""
@@ -133,8 +163,9 @@ def smoothing_config(params: object) -> SmoothingConfig:
     """The :class:`SmoothingConfig` of a spec's ``[parameters]`` (a
     :class:`creature_puppet.config.Parameters`: ``recognition_hop``, ``smoothing``,
     ``smoothing_stay``, ``smoothing_stay_cyclic``, ``smoothing_evidence``, ``smoothing_cyclic_switch``,
-    ``smoothing_min_dwell``, ``smoothing_shrink``, ``smoothing_hold``, ``smoothing_hold_memory``;
-    missing ones take the defaults)."""
+    ``smoothing_min_dwell``, ``smoothing_shrink``, ``smoothing_hold``, ``smoothing_hold_memory``,
+    ``smoothing_still_frames``, ``smoothing_still_distance``, ``smoothing_moving_hold``,
+    ``smoothing_cyclic_dwell``, ``smoothing_cyclic_settle``; missing ones take the defaults)."""
     d = SmoothingConfig()
     return SmoothingConfig(
         hop=int(getattr(params, "recognition_hop", d.hop)),
@@ -147,6 +178,11 @@ def smoothing_config(params: object) -> SmoothingConfig:
         shrink=float(getattr(params, "smoothing_shrink", d.shrink)),
         hold=int(getattr(params, "smoothing_hold", d.hold)),
         hold_memory=int(getattr(params, "smoothing_hold_memory", d.hold_memory)),
+        still_frames=int(getattr(params, "smoothing_still_frames", d.still_frames)),
+        still_distance=float(getattr(params, "smoothing_still_distance", d.still_distance)),
+        moving_hold=int(getattr(params, "smoothing_moving_hold", d.moving_hold)),
+        cyclic_dwell=int(getattr(params, "smoothing_cyclic_dwell", d.cyclic_dwell)),
+        cyclic_settle=int(getattr(params, "smoothing_cyclic_settle", d.cyclic_settle)),
     )
 
 
@@ -204,10 +240,17 @@ class ClassSmoother:
         self._prev_run = -1
         self._excursions: list[tuple[int, int]] = []  # (decision it ended at, length in decisions)
         self._held = -1
+        # the gates: last reported label and its age (decisions), the cyclic dwell's candidate
+        self._reported = -1
+        self._age = 0
+        self._switch = (-1, 0)  # (candidate cyclic label, decisions it has led)
+        self._gated = 0  # decisions the legs gate has held the cyclic label
 
-    def update(self, proba: np.ndarray) -> tuple[int, np.ndarray]:
-        """Take one decision's class probabilities, shape (n_classes,); return the reported class
-        index and the smoothed probabilities (a view of :attr:`belief`, overwritten next call)."""
+    def update(self, proba: np.ndarray, moving: bool | None = None) -> tuple[int, np.ndarray]:
+        """Take one decision's class probabilities, shape (n_classes,), and whether the performer's
+        legs are moving (:func:`legs_moving`; None: unknown, no legs gate); return the reported
+        class index and the smoothed probabilities (a view of :attr:`belief`, overwritten next
+        call)."""
         c = self.config
         p = np.asarray(proba, dtype=float)
         if c.shrink > 0:
@@ -241,7 +284,35 @@ class ClassSmoother:
                 self._candidate, self._count = -1, 0
         if c.hold > 0 and self.background is not None:
             self._hold()
+        if self.background is not None:
+            self._gates(moving)
         return self.label, b
+
+    def _gates(self, moving: bool | None) -> None:
+        """The cyclic dwell and the legs gate (module docstring): ``self.label`` is the label after
+        the learned hold on entry, the reported one on exit."""
+        c, bg, prev = self.config, self.background, self._reported
+        lab = self.label
+        switching = prev >= 0 and prev != bg and lab != prev
+        if switching and lab != bg and c.cyclic_dwell > 1 and self._age * c.hop >= c.cyclic_settle:
+            cand, n = self._switch
+            n = n + 1 if cand == lab else 1
+            self._switch = (lab, n)
+            if n < c.cyclic_dwell:
+                lab = prev
+        else:
+            self._switch = (-1, 0)
+        if switching and lab == bg and moving and c.still_frames > 0:
+            self._gated += 1
+            if self._gated * c.hop <= c.moving_hold:
+                lab = prev
+        else:
+            self._gated = 0
+        self._age = self._age + 1 if lab == prev else 1
+        self._reported = lab
+        if self._held >= 0:
+            self._held = lab
+        self.label = lab
 
     def _hold(self) -> None:
         """The learned hold (module docstring): ``self.label`` is the inner label on entry."""
@@ -265,6 +336,38 @@ class ClassSmoother:
             if self._run[1] <= min(longest, c.hold // c.hop):
                 self.label = held
         self._held = self.label
+
+
+def legs_moving(positions: np.ndarray, scale: float | np.ndarray, frames: int, distance: float) -> np.ndarray:
+    """Whether the performer's legs or pelvis moved over the last ``frames`` frames: the legs
+    gate's flag (module docstring).
+
+    The feet and the hip centre (the mean of the hips) are averaged over the older and the newer
+    half of the frames; the legs are moving when any of the three moved more than ``distance``
+    between the two means (the means keep a sensor's jitter of a centimetre or two from counting).
+
+    Parameters
+    ----------
+    positions : ndarray of shape (..., frames, 15, 3) — the last ``frames`` performer frames,
+        oldest first, metres (world positions: travel over the floor counts as moving).
+    scale : float or ndarray broadcasting to positions.shape[:-3] — factor to the reference
+        stature (:func:`~creature_puppet.core.calibration.reference_scale`).
+    frames : int — frames read (>= 2; only the last ``frames`` of axis -3 are read).
+    distance : float — metres at the reference stature.
+
+    Returns
+    -------
+    ndarray of shape positions.shape[:-3], bool.
+    """
+    p = np.asarray(positions, dtype=float)[..., -frames:, :, :]
+    if p.shape[-3] < 2:
+        raise ValueError(f"legs_moving: needs at least 2 frames, got {p.shape[-3]}")
+    pts = np.stack([p[..., _LEFT_FOOT, :], p[..., _RIGHT_FOOT, :],
+                    0.5 * (p[..., _LEFT_HIP, :] + p[..., _RIGHT_HIP, :])], axis=-2)  # (..., frames, 3, 3)
+    h = pts.shape[-3] // 2
+    d = pts[..., h:, :, :].mean(axis=-3) - pts[..., :h, :, :].mean(axis=-3)
+    moved = np.sqrt((d * d).sum(axis=-1)).max(axis=-1) * np.asarray(scale, dtype=float)
+    return moved > distance
 
 
 def smooth_sequence(proba: np.ndarray, config: SmoothingConfig | None = None,
