@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from creature_puppet.classify.reliability import reliability
-from creature_puppet.classify.smoothing import ClassSmoother, SmoothingConfig, smooth_sequence
+from creature_puppet.classify.smoothing import ClassSmoother, SmoothingConfig, legs_moving, smooth_sequence
 from creature_puppet.outputs.eval_plots import plot_reliability
 
 # classes: 0 non_cyclic, 1 run, 2 walk
@@ -74,7 +74,9 @@ def test_filter_belief_is_a_distribution_with_a_floor():
 
 @pytest.mark.parametrize("bad", [dict(hop=0), dict(method="median"), dict(stay=1.0), dict(evidence=0.0),
                                  dict(min_dwell=0), dict(alpha=1.5), dict(cyclic_switch=0.0), dict(floor=0.6),
-                                 dict(shrink=1.0), dict(hold=-1), dict(hold_memory=0)])
+                                 dict(shrink=1.0), dict(hold=-1), dict(hold_memory=0),
+                                 dict(still_frames=1), dict(still_distance=0.0), dict(moving_hold=-1),
+                                 dict(cyclic_dwell=0), dict(cyclic_settle=-1)])
 def test_config_errors_name_the_field(bad):
     with pytest.raises(ValueError, match=next(iter(bad))):
         SmoothingConfig(**bad)
@@ -121,6 +123,15 @@ def test_spec_parameters_give_the_smoothing(tmp_path):
     spec.write_text(text.replace("unit_frames = 10", "unit_frames = 10\nsmoothing_stay = 1.0"))
     with pytest.raises(InputError, match="smoothing_stay"):
         load_spec(spec)
+    spec.write_text(text.replace("unit_frames = 10", "unit_frames = 10\nsmoothing_still_frames = 8\n"
+                                                      "smoothing_still_distance = 0.04\nsmoothing_moving_hold = 0\n"
+                                                      "smoothing_cyclic_dwell = 2\nsmoothing_cyclic_settle = 0"))
+    cfg = smoothing_config(load_spec(spec).parameters)
+    assert (cfg.still_frames, cfg.still_distance, cfg.moving_hold, cfg.cyclic_dwell, cfg.cyclic_settle) == (8, 0.04, 0, 2, 0)
+    for bad in ("smoothing_still_frames = 1", "smoothing_still_distance = 0", "smoothing_cyclic_dwell = 0"):
+        spec.write_text(text.replace("unit_frames = 10", "unit_frames = 10\n" + bad))
+        with pytest.raises(InputError, match=bad.split()[0]):
+            load_spec(spec)
 
 
 def test_shrink_mixes_in_the_uniform_distribution():
@@ -143,3 +154,66 @@ def test_learned_hold_keeps_a_walk_through_pauses_like_the_earlier_ones():
                                 SmoothingConfig(hop=1, method="none", shrink=0.0, hold=5), background=0)
     assert np.flatnonzero(capped[50:] == 0)[0] == 5
     assert np.flatnonzero(capped == 0)[0] == 10
+
+
+def test_legs_gate_holds_a_cyclic_label_while_the_legs_move_and_lets_go_once_they_are_still():
+    P = _seq((WALK, 10), (STAND, 12))
+    cfg = SmoothingConfig(hop=1, method="none", shrink=0.0, hold=0, moving_hold=5)
+    # the classifier says stand at decision 10; the legs stop at 13: reported then, not before
+    labels, _ = smooth_sequence(P, cfg, background=0, moving=[True] * 13 + [False] * 9)
+    assert np.all(labels[:13] == 2) and np.all(labels[13:] == 0)
+    # legs that never stop hold it moving_hold ticks at most
+    capped, _ = smooth_sequence(P, cfg, background=0, moving=[True] * 22)
+    assert np.flatnonzero(capped == 0)[0] == 10 + 5
+    # still legs, or no flag at all: no delay
+    for moving in ([False] * 22, None):
+        assert np.flatnonzero(smooth_sequence(P, cfg, background=0, moving=moving)[0] == 0)[0] == 10
+    # the gate never holds the background class nor delays a change to another cyclic class
+    into, _ = smooth_sequence(_seq((STAND, 10), (WALK, 5)), cfg, background=0, moving=[True] * 15)
+    assert np.flatnonzero(into == 2)[0] == 10
+    to_run, _ = smooth_sequence(_seq((WALK, 10), (RUN, 5)), cfg, background=0, moving=[True] * 15)
+    assert np.flatnonzero(to_run == 1)[0] == 10
+    # a gate of 0 frames is off
+    off = SmoothingConfig(hop=1, method="none", shrink=0.0, hold=0, still_frames=0)
+    assert np.flatnonzero(smooth_sequence(P, off, background=0, moving=[True] * 22)[0] == 0)[0] == 10
+
+
+def test_a_settled_cyclic_label_gives_way_to_another_only_after_cyclic_dwell_decisions():
+    cfg = SmoothingConfig(hop=1, method="none", shrink=0.0, hold=0, cyclic_dwell=4, cyclic_settle=30)
+    # a walk settled for 40 ticks: a run of 2 decisions is absorbed, one of 10 reported at its 4th
+    lab, _ = smooth_sequence(_seq((WALK, 40), (RUN, 2), (WALK, 10), (RUN, 10)), cfg, background=0)
+    assert np.all(lab[:52] == 2) and np.flatnonzero(lab == 1)[0] == 52 + 3
+    # a label not yet settled (a walk on the way into a run) is corrected at once
+    lab, _ = smooth_sequence(_seq((WALK, 10), (RUN, 10)), cfg, background=0)
+    assert np.flatnonzero(lab == 1)[0] == 10
+    # stopping is not delayed by it, and hop counts ticks: 10 decisions of 3 ticks are settled
+    assert np.flatnonzero(smooth_sequence(_seq((WALK, 40), (STAND, 5)), cfg, background=0)[0] == 0)[0] == 40
+    hop3 = SmoothingConfig(hop=3, method="none", shrink=0.0, hold=0, cyclic_dwell=4, cyclic_settle=30)
+    lab, _ = smooth_sequence(_seq((WALK, 10), (RUN, 10)), hop3, background=0)
+    assert np.flatnonzero(lab == 1)[0] == 10 + 3
+    one = SmoothingConfig(hop=1, method="none", shrink=0.0, hold=0, cyclic_dwell=1)
+    assert np.flatnonzero(smooth_sequence(_seq((WALK, 40), (RUN, 2)), one, background=0)[0] == 1)[0] == 40
+
+
+def test_legs_moving_sees_steps_and_travel_but_not_a_sensor_s_jitter():
+    rng = np.random.default_rng(0)
+    pose = rng.normal(0.0, 0.3, (15, 3))
+    still = np.repeat(pose[None], 6, axis=0)
+    assert not legs_moving(still, 1.0, 6, 0.05)
+    # a jitter of 1 cm per joint and frame (a depth sensor's) is not a step
+    jitter = still[None] + rng.normal(0.0, 0.01, (200, 6, 15, 3))
+    assert np.mean(legs_moving(jitter, 1.0, 6, 0.05)) < 0.01
+    # a foot swinging at 1 m/s (30 Hz), or the whole body travelling at 1 m/s, is
+    from creature_puppet.core.conventions import PERFORMER_INDEX
+    swing = still.copy()
+    swing[:, PERFORMER_INDEX["l_foot"], 2] += np.arange(6) / 30.0
+    travel = still + (np.arange(6) * 1.0 / 30.0)[:, None, None] * np.array([1.0, 0.0, 0.0])
+    assert legs_moving(swing, 1.0, 6, 0.05) and legs_moving(travel, 1.0, 6, 0.05)
+    # the arms, head and torso are not read; the scale is (a small performer's short step is a step)
+    arms = still.copy()
+    arms[:, [PERFORMER_INDEX[j] for j in ("l_hand", "r_hand", "head", "torso")]] += np.arange(6)[:, None, None] * 0.1
+    assert not legs_moving(arms, 1.0, 6, 0.05)
+    assert not legs_moving(0.4 * swing, 1.0, 6, 0.05) and legs_moving(0.4 * swing, 2.0, 6, 0.05)
+    # only the last `frames` frames count, and a batch gives one flag per window
+    assert not legs_moving(np.concatenate([swing, still]), 1.0, 6, 0.05)
+    assert legs_moving(np.stack([still, swing]), 1.0, 6, 0.05).tolist() == [False, True]

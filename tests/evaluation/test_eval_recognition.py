@@ -21,6 +21,7 @@ from creature_puppet.evaluation.recognition import (
     recognition_summary,
     runs_without_flight,
     sliding_recognition,
+    still_ticks,
     stretch_switches,
     unit_by_unit_clip,
     walk_gesture_clips,
@@ -157,3 +158,53 @@ def test_learned_hold_keeps_a_hesitant_walk_walking_and_a_normal_stop_as_fast(da
     perfs = load_latency_performances(data_root)
     a, b = sliding_recognition(clf, perfs), sliding_recognition(clf, perfs, SmoothingConfig(hold=0))
     assert a["latency_exit"] == b["latency_exit"] and a["latency_enter"] == b["latency_enter"]
+
+
+#: Dataset-1's hesitant walks (in no spec): the performer slows at each step, the hands at the chest.
+HESITANT = ("human/bandai/dataset-1_walk_not-confident_001.bvh", "human/bandai/dataset-1_walk_sad_002.bvh",
+            "human/bandai/dataset-1_walk_old_002.bvh")
+
+
+def test_legs_gate_keeps_hesitant_walks_walking_and_stops_as_fast(data_root, fox):
+    _, clf = fox
+    walks = [load_clip(f, data_root).motion for f in HESITANT]
+    on = sliding_recognition(clf, walks)
+    off = sliding_recognition(clf, walks, SmoothingConfig(still_frames=0))
+    # measured: 16 switches without the gate (6, 6, 4), 4 with it (2, 2, 0): each of those 4 at a
+    # real pause, where the performer stands still and the creature should stop
+    n_on, n_off = (sum(c["switches"] for c in r["clips"]) for r in (on, off))
+    assert n_on <= n_off / 3
+    assert all(c["switches"] == c["pause_switches"] for c in on["clips"])
+    assert on["accuracy"]["cyclic"] > off["accuracy"]["cyclic"]
+    # the way in is unchanged, the way out at most one decision later (measured: the same)
+    perfs = load_latency_performances(data_root)
+    a, b = sliding_recognition(clf, perfs), sliding_recognition(clf, perfs, SmoothingConfig(still_frames=0))
+    assert a["latency_enter"] == b["latency_enter"] and a["latency_exit"] <= min(10, b["latency_exit"] + 3)
+
+
+def test_real_pauses_are_rare_inside_walks_and_runs_and_the_rule_of_standing_gestures(data_root, fox):
+    _, clf = fox
+    L = clf.features_.unit_frames
+    # the "not confident" walk stands still once, about 1.8-2.3 s in; a normal walk and a jog never
+    hesitant = read_performer(data_root / HESITANT[0], fps=30.0)
+    still = still_ticks(hesitant, L)
+    assert 5 <= still[L:].sum() <= 30 and still[45:75].any() and not still[90:].any()
+    for f in ("human/cmu/cmu_06_01_walk.bvh", "human/cmu/cmu_02_03_run_jog.bvh"):
+        m = read_performer(data_root / f, fps=30.0)
+        assert not still_ticks(m, L)[L:-L].any(), f
+    # the performer of a standing gesture is still on nearly every tick (arms are not read)
+    wave = read_performer(data_root / "human/bandai/dataset-2_wave-both-hands_elderly_001.bvh", fps=30.0)
+    assert np.mean(still_ticks(wave, L)[L:]) > 0.95
+
+
+def test_cyclic_dwell_keeps_an_exhausted_run_from_alternating_with_a_walk(data_root, fox):
+    _, clf = fox
+    # dataset-2's exhausted runs are at the boundary of a walk; measured 2 + 2 switches -> 0 + 0
+    runs = [load_clip(f"human/bandai/dataset-2_run_exhausted_00{k}.bvh", data_root).motion for k in (1, 2)]
+    on = sliding_recognition(clf, runs)
+    off = sliding_recognition(clf, runs, SmoothingConfig(cyclic_dwell=1))
+    assert sum(c["switches"] for c in on["clips"]) < sum(c["switches"] for c in off["clips"])
+    assert on["accuracy"]["cyclic"] > off["accuracy"]["cyclic"]
+    perfs = load_latency_performances(data_root)
+    a, b = sliding_recognition(clf, perfs), sliding_recognition(clf, perfs, SmoothingConfig(cyclic_dwell=1))
+    assert a["latency_enter"] == b["latency_enter"]

@@ -57,8 +57,8 @@ import numpy as np
 
 from ..core.conventions import PERFORMER_INDEX
 
-_LEFT_FOOT, _RIGHT_FOOT = PERFORMER_INDEX["l_foot"], PERFORMER_INDEX["r_foot"]
-_LEFT_HIP, _RIGHT_HIP = PERFORMER_INDEX["l_hip"], PERFORMER_INDEX["r_hip"]
+#: The joints the legs gate reads (:func:`legs_moving`): the feet, then the hips.
+_LEGS = [PERFORMER_INDEX[j] for j in ("l_foot", "r_foot", "l_hip", "r_hip")]
 
 #: The smoothing methods (see the module docstring).
 SMOOTHING_METHODS = ("filter", "ema", "none")
@@ -359,19 +359,20 @@ def legs_moving(positions: np.ndarray, scale: float | np.ndarray, frames: int, d
     -------
     ndarray of shape positions.shape[:-3], bool.
     """
-    p = np.asarray(positions, dtype=float)[..., -frames:, :, :]
-    if p.shape[-3] < 2:
-        raise ValueError(f"legs_moving: needs at least 2 frames, got {p.shape[-3]}")
-    pts = np.stack([p[..., _LEFT_FOOT, :], p[..., _RIGHT_FOOT, :],
-                    0.5 * (p[..., _LEFT_HIP, :] + p[..., _RIGHT_HIP, :])], axis=-2)  # (..., frames, 3, 3)
-    h = pts.shape[-3] // 2
-    d = pts[..., h:, :, :].mean(axis=-3) - pts[..., :h, :, :].mean(axis=-3)
-    moved = np.sqrt((d * d).sum(axis=-1)).max(axis=-1) * np.asarray(scale, dtype=float)
-    return moved > distance
+    p = np.asarray(positions, dtype=float)
+    if frames < 2 or p.shape[-3] < frames:
+        raise ValueError(f"legs_moving: needs frames >= 2 and at least that many positions, got {frames} of {p.shape[-3]}")
+    q = p[..., -frames:, _LEGS, :]  # (..., frames, 4, 3): feet, hips
+    h = frames // 2
+    d = q[..., h:, :, :].sum(axis=-3) * (1.0 / (frames - h)) - q[..., :h, :, :].sum(axis=-3) * (1.0 / h)
+    d[..., 2, :] += d[..., 3, :]
+    d[..., 2, :] *= 0.5  # (..., 4, 3): the feet's and the hip centre's moves (the last row unused)
+    moved2 = np.einsum("...jk,...jk->...j", d[..., :3, :], d[..., :3, :]).max(axis=-1)
+    return moved2 * np.square(np.asarray(scale, dtype=float)) > distance * distance
 
 
 def smooth_sequence(proba: np.ndarray, config: SmoothingConfig | None = None,
-                    background: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+                    background: int | None = None, moving: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Run a :class:`ClassSmoother` over a sequence of decisions (offline evaluation).
 
     Parameters
@@ -379,6 +380,8 @@ def smooth_sequence(proba: np.ndarray, config: SmoothingConfig | None = None,
     proba : ndarray of shape (n_decisions, n_classes) — the classifier's probabilities, one row
         per decision (every ``config.hop`` ticks).
     config, background : as :class:`ClassSmoother`.
+    moving : ndarray of shape (n_decisions,), bool, optional — the legs gate's flag per decision
+        (:func:`legs_moving`; None: no gate).
 
     Returns
     -------
@@ -388,10 +391,12 @@ def smooth_sequence(proba: np.ndarray, config: SmoothingConfig | None = None,
     P = np.asarray(proba, dtype=float)
     if P.ndim != 2:
         raise ValueError(f"proba: expected shape (n_decisions, n_classes), got {P.shape}")
+    if moving is not None and len(moving) != P.shape[0]:
+        raise ValueError(f"moving: expected {P.shape[0]} flags, got {len(moving)}")
     sm = ClassSmoother(P.shape[1], config, background)
     labels = np.empty(P.shape[0], dtype=np.int64)
     belief = np.empty_like(P)
     for k in range(P.shape[0]):
-        labels[k], b = sm.update(P[k])
+        labels[k], b = sm.update(P[k], None if moving is None else bool(moving[k]))
         belief[k] = b
     return labels, belief

@@ -14,6 +14,11 @@
   latency's business), and the latency from each onset of a truth to the first tick whose label
   is it. This is the recogniser's own latency; the graph adds the wait for the end of the
   current vertex (``eval`` measures both together).
+* **Real pauses** (:func:`still_ticks`): a performer who truly stands still inside a walk (both
+  feet and the hip centre still, by the legs gate's own rule,
+  :func:`~creature_puppet.classify.smoothing.legs_moving`, the same on every clip) should stop
+  the creature. The switches of an excursion to ``non_cyclic`` that contains such a tick are
+  counted apart (``pause_switches``), so that the flicker is reported with and without them.
 * The old design (the thesis: each completed unit of L frames classified on its own, no
   smoothing; :func:`unit_by_unit_clip`) is measured by the same code with ``design="units"``.
 * Runs without a flight phase (:func:`runs_without_flight`: acted runs at walking speed, both
@@ -37,7 +42,8 @@ from ..classify.classifier import MotionClassifier
 from ..classify.clips import airborne_fraction, classify_clip
 from ..classify.recogniser import recognise_clip
 from ..classify.reliability import Reliability, reliability
-from ..classify.smoothing import SmoothingConfig
+from ..classify.smoothing import SmoothingConfig, legs_moving
+from ..core.calibration import reference_scale
 from ..config import PuppetSpec
 from ..core.conventions import NON_CYCLIC
 from ..core.motion import PerformerMotion
@@ -153,6 +159,44 @@ def walk_gesture_clips(data_root: str | Path | None, spec: PuppetSpec | None = N
     return out
 
 
+def still_ticks(motion: PerformerMotion, unit_frames: int, config: SmoothingConfig | None = None) -> np.ndarray:
+    """Ticks at which the performer stands still: the legs gate's rule (the feet and the hip
+    centre moved less than ``config.still_distance`` between the halves of the last
+    ``config.still_frames`` frames, :func:`~creature_puppet.classify.smoothing.legs_moving`;
+    with the gate off, the default :class:`SmoothingConfig`'s rule), on the window the runtime
+    reads at each tick (padded with the first frame before the ``unit_frames``-th, as its ring
+    buffer is), at the clip's own calibration.
+
+    Parameters
+    ----------
+    motion : the clip at the classifier's rate.
+    unit_frames : L, the window's frames.
+    config : SmoothingConfig (default ``SmoothingConfig()``).
+
+    Returns
+    -------
+    ndarray of shape (n_frames,), bool.
+    """
+    c = config if config is not None and config.still_frames > 0 else SmoothingConfig()
+    F, L = min(int(c.still_frames), int(unit_frames)), int(unit_frames)
+    p = np.asarray(motion.positions, dtype=float)
+    padded = np.concatenate([np.repeat(p[:1], L - 1, axis=0), p])
+    idx = np.arange(p.shape[0])[:, None] + (L - F) + np.arange(F)
+    return ~legs_moving(padded[idx], reference_scale(motion.calibration().height_m), F, c.still_distance)
+
+
+def _pause_switches(labels: np.ndarray, truth: str, still: np.ndarray) -> int:
+    """Switches of one stretch (labels from its first tick with the truth's label) that belong to
+    an excursion to ``non_cyclic`` containing a still tick (into it, and out of it if it ends)."""
+    runs = _runs(list(labels))
+    n = 0
+    for i in range(1, len(runs)):
+        a, b, lab = runs[i]
+        if lab == NON_CYCLIC and lab != truth and still[a:b].any():
+            n += 1 + (i + 1 < len(runs))
+    return n
+
+
 def _runs(labels: Sequence[Any]) -> list[tuple[int, int, Any]]:
     out, start = [], 0
     for t in range(1, len(labels) + 1):
@@ -191,8 +235,11 @@ def sliding_recognition(
     -------
     dict — ``clips``: per clip ``name``, ``ticks`` scored, ``accuracy`` (ticks whose label is the
     truth), ``switches`` and ``minutes`` inside stretches of one truth after it was first
-    reached, ``latency`` (list of {label, onset, frames}; frames None: never reached); and
-    totals ``accuracy``, ``switches_per_minute`` (over ``cyclic`` and ``non_cyclic`` truths),
+    reached, ``pause_switches`` (those of them at a real pause of the performer: an excursion to
+    ``non_cyclic`` with a :func:`still_ticks` tick), ``latency`` (list of {label, onset, frames};
+    frames None: never reached); and totals ``accuracy``, ``switches_per_minute`` (over
+    ``cyclic`` and ``non_cyclic`` truths), ``switches_per_minute_without_pauses`` (the same less
+    the pause switches, over the same minutes),
     ``latency_enter`` / ``latency_exit`` (median frames into a cyclic class / back to
     non_cyclic, at onsets after the clip's start; None when there is none).
     """
@@ -208,6 +255,7 @@ def sliding_recognition(
     per = []
     hits = {"cyclic": [0, 0], NON_CYCLIC: [0, 0]}
     sw = {"cyclic": [0, 0.0], NON_CYCLIC: [0, 0.0]}
+    paused = {"cyclic": 0, NON_CYCLIC: 0}
     enter, exit_ = [], []
     for m in clips:
         if m.labels is None:
@@ -217,14 +265,18 @@ def sliding_recognition(
         else:
             labels, proba = unit_by_unit_clip(classifier, m), None
         fps = classifier.features_.fps
-        tr = [truth_of(str(lab)) for lab in (m.labels if abs(m.fps - fps) < 1e-9 else m.resample(fps).labels)]
+        mr = m if abs(m.fps - fps) < 1e-9 else m.resample(fps)
+        tr = [truth_of(str(lab)) for lab in mr.labels]
+        still = still_ticks(PerformerMotion(mr.positions, mr.fps, name=m.name), classifier.features_.unit_frames,
+                            config)
         tr = [t if t in classes else None for t in tr]
         n = min(len(tr), labels.size)
         labels, tr = labels[:n], tr[:n]
         if proba_out is not None and proba is not None:
             keep = [k for k in range(config.hop - 1, n) if tr[k] is not None]
             proba_out.append((proba[keep], np.array([classes.index(tr[k]) for k in keep], dtype=np.int64)))
-        rec = {"name": m.name, "ticks": 0, "hits": 0, "switches": 0, "minutes": 0.0, "latency": []}
+        rec = {"name": m.name, "ticks": 0, "hits": 0, "switches": 0, "pause_switches": 0, "minutes": 0.0,
+               "latency": []}
         for a, b, t in _runs(tr):
             if t is None:
                 continue
@@ -244,7 +296,10 @@ def sliding_recognition(
             if first.size:
                 s = labels[a + first[0]:b]
                 n_sw = int(np.sum(s[1:] != s[:-1]))
+                n_pause = _pause_switches(s, t, still[a + first[0]:b])
                 rec["switches"] += n_sw
+                rec["pause_switches"] += n_pause
+                paused[kind] += n_pause
                 rec["minutes"] += s.size / fps / 60.0
                 sw[kind][0] += n_sw
                 sw[kind][1] += s.size / fps / 60.0
@@ -257,6 +312,7 @@ def sliding_recognition(
         "clips": per,
         "accuracy": {k: ratio(v) for k, v in hits.items()},
         "switches_per_minute": {k: ratio(v) for k, v in sw.items()},
+        "switches_per_minute_without_pauses": {k: ratio((v[0] - paused[k], v[1])) for k, v in sw.items()},
         "latency_enter": float(np.median(enter)) if enter else None,
         "latency_exit": float(np.median(exit_)) if exit_ else None,
         "n_onsets": {"enter": len(enter), "exit": len(exit_)},
@@ -350,10 +406,14 @@ def recognition_summary(classifier: MotionClassifier, data_root: str | Path | No
 
 
 def _pooled_switches(*results: Mapping[str, Any]) -> dict[str, Any]:
-    """Label switches per minute over the clips of several :func:`sliding_recognition` results."""
+    """Label switches per minute over the clips of several :func:`sliding_recognition` results, with
+    and without those at a real pause of the performer."""
     n = sum(c["switches"] for r in results for c in r["clips"])
+    pauses = sum(c["pause_switches"] for r in results for c in r["clips"])
     minutes = sum(c["minutes"] for r in results for c in r["clips"])
-    return {"switches_per_minute": n / minutes if minutes else None, "switches": n, "minutes": minutes,
+    return {"switches_per_minute": n / minutes if minutes else None,
+            "switches_per_minute_without_pauses": (n - pauses) / minutes if minutes else None,
+            "switches": n, "pause_switches": pauses, "minutes": minutes,
             "n_clips": sum(len(r["clips"]) for r in results)}
 
 
@@ -373,6 +433,8 @@ def _rows() -> list[tuple[str, Any, str]]:
         ("switches/min: runs without a flight phase",
          lambda r: r["runs_without_flight"]["switches_per_minute"]["cyclic"], "{:.1f}"),
         ("switches/min: all walks and runs", lambda r: r["flicker"]["switches_per_minute"], "{:.1f}"),
+        ("switches/min: all walks and runs, real pauses left out",
+         lambda r: r["flicker"]["switches_per_minute_without_pauses"], "{:.1f}"),
         ("ECE, unit probabilities", lambda r: r["reliability"]["ece"], "{:.3f}"),
         ("ECE, smoothed probabilities per tick", lambda r: (r.get("tick_reliability") or {}).get("ece"), "{:.3f}"),
     ]
