@@ -154,8 +154,8 @@ class Parameters:
     """decisions a new label must lead before it is reported"""
     smoothing_shrink: float = 0.05
     """share of the uniform distribution mixed into the classifier's probabilities before smoothing (its confidence for other performers than the designer is over-stated)"""
-    smoothing_hold: int = 15
-    """learned hold: once the performer has left a cyclic motion briefly and come back (a pause at a step), a later change away from it waits up to the longest such excursion, at most this many ticks (0: off)"""
+    smoothing_hold: int = 24
+    """learned hold: once the performer has left a cyclic motion briefly and come back (a pause at a step), a later change away from it waits up to the longest such excursion, at most this many ticks, and only while the legs move (0: off)"""
     smoothing_hold_memory: int = 150
     """learned hold: ticks an excursion is remembered"""
     smoothing_still_frames: int = 6

@@ -26,27 +26,62 @@ Bandai dataset-2 and CMU / test: dataset-1) without, 0.003 / 0.018 with ``shrink
 value chosen on the validation clips (0.1: 0.028 / 0.047).
 
 then, for every method, a minimum dwell: a new label is reported only once it has been the most
-probable for ``min_dwell`` consecutive decisions (1: at once); and last a **learned hold**
+probable for ``min_dwell`` consecutive decisions (1: at once); then a **learned hold**
 (``hold``, ``hold_memory``; needs the background class): an *excursion* is a run of another label
 between two runs of one cyclic label (a hesitant walk that pauses at each step: walk, non_cyclic
 for a few frames, walk again). Once the performer has made excursions from the cyclic label in
 the last ``hold_memory`` ticks, a new change away from it is reported only after it has lasted
-longer than the longest of them plus a margin of one decision, and at most ``hold`` ticks. A
-performer who has never paused is not held at all, so a normal walk stops as fast as before.
-Measured on the walks and runs of the shared data in no spec with the Fox design: label switches
-per minute within one motion 12.5 -> 4.3 (hold 15, memory 150; 4.0 with memory 300, 3.5 with
-hold 24 and memory 300), latency on the joined performances unchanged (into a cyclic motion 8,
-back to non_cyclic 8 frames), the walk + gesture set 0.946 -> 0.967 walk. The price: a performer
-who paused within the memory waits up to ``hold`` ticks longer for the creature to stop: on
-``eval``'s joined performances the median way back to non_cyclic stays 11 frames, but one exit
-(a run taken for a walk with dips, then a bow) takes 30 frames instead of 15. Shorter holds
-flicker more (hold 9: 5.9 switches per minute, hold 6: 7.7). (A separate "are the legs in a cycle" decision, the autocorrelation of
-the feet's separation in the hips' facing over the last 1.5 s at lags of 8-40 frames, held the
-cyclic label as well (5.0 switches per minute at a correlation above 0.5) but delayed the way
-back to non_cyclic from 8 to 15 frames (2 s window: 24): a stopped walk stays periodic over the
-window. Not adopted.)
+longer than the longest of them plus a margin of one decision, at most ``hold`` ticks, and only
+while the legs move (below): a performer who stands still is let go at once. A performer who has
+never paused is not held at all, so a normal walk stops as fast as before.
 
-All state is a few arrays of n_classes; one :meth:`ClassSmoother.update` costs a few microseconds.
+Last, two gates (needs the background class):
+
+**legs gate** (``still_frames``, ``still_distance``, ``moving_hold``)
+    a cyclic label gives way to the background class only once the performer's legs are still:
+    :func:`legs_moving` (the feet and the hip centre, averaged over the older and the newer half
+    of the last ``still_frames`` frames, moved less than ``still_distance`` at the reference
+    stature), read from the recogniser's own window at each decision; while they move, the
+    cyclic label is kept, at most ``moving_hold`` ticks. Walking is what the legs do: a dip of
+    the classifier while the feet still step is not a stop. The gate never delays an entry
+    into a cyclic motion nor a change between two.
+**cyclic dwell** (``cyclic_dwell``, ``cyclic_settle``)
+    once a cyclic label has been reported for ``cyclic_settle`` ticks, a change to another
+    cyclic label is reported only after it has led for ``cyclic_dwell`` consecutive decisions.
+    A label not yet settled (a walk on the way into a run) is corrected at once, so the way in
+    is not slower.
+
+Measured on the walks and runs of the shared data in no spec with the Fox design (``classify-eval
+--protocol spec``): the 37 label switches within one motion of the previous design (4.3 per
+minute: hold 15, no gates) were 13 dips of walks to non_cyclic (3-15 frames, 8 of them 3-6;
+dataset-1's hesitant and stylised walks: "not confident", "sad", "old", "proud", "musical"), 12
+returns from them, and 11 walk / run alternations of runs (dataset-2's "exhausted", dataset-1's
+"tired" and "feminine") and one of a run without a flight phase. In 10 of the 13 dips the legs
+moved throughout (no tick still by the legs gate's rule; hips 0.2-0.9 m/s, faster foot 0.8-1.9
+m/s); the other 3 hold a real pause (dataset-1's "not confident" and "sad" walkers stand still on
+14 and 26 ticks, and CMU 05_01 stops in its last frames). With the gates and hold 24: 14
+switches, 1.6 per minute (walks 1.6, runs 1.2, runs without a flight phase 13.3: one switch in
+4.5 s); the walks' 11 are all at those real pauses (0.35 per minute without them), the runs' 2 are
+runs the classifier takes for walks to their end. Ticks walk of the walk + gesture set 0.967 ->
+0.968, standing gestures 0.987 either way; the recogniser's latency on the joined performances
+unchanged (8 in, 7.5 out), on ``eval``'s clips the median exit unchanged (10 frames) and its
+slowest 30 -> 15 (the hold lets a still performer go). Alternatives, the same run:
+``still_frames`` 4: 6.0 switches per minute (a double support is still for 4 frames), 8: 0.6
+but the way out 7.5 -> 10.5 frames; ``still_distance`` 0.04: 0.6, way out 9, and less tolerant of
+a sensor's jitter (with 2 cm of noise per joint and frame a standing performer reads as moving on
+40 % of the ticks, against 14 % at 0.05; 1 cm: 1.9 %, 1.3 %), 0.06: 3.5; ``moving_hold`` 3: 2.3,
+6: 1.9, 9 to 30: 1.6; ``hold`` 15: 1.9, 0: 2.7; ``cyclic_dwell`` 1: 2.5 (runs 6.2), 2 or 3: 2.0,
+6: 1.6; ``cyclic_settle`` 0 slows the way into a run that passes a walk (8 -> 12.5 frames), 60:
+2.1 (runs 3.7). The recogniser alone on ``eval``'s clips took 9, 11, 30 and 6 frames back to
+non_cyclic before, 9, 11, 15 and 9 now. (A separate
+"are the legs in a cycle" decision, the autocorrelation of the feet's separation in the hips'
+facing over the last 1.5 s at lags of 8-40 frames, held the cyclic label as well (5.0 switches
+per minute at a correlation above 0.5) but delayed the way back to non_cyclic from 8 to 15
+frames (2 s window: 24): a stopped walk stays periodic over the window. Not adopted.)
+
+All state is a few arrays of n_classes; one :meth:`ClassSmoother.update` costs a few
+microseconds, :func:`legs_moving` on one window 30 (on this project's 2-core machine under load),
+once per decision.
 """
 
 from __future__ import annotations
@@ -110,7 +145,7 @@ class SmoothingConfig:
     min_dwell: int = 1
     cyclic_switch: float = 0.05
     shrink: float = 0.05
-    hold: int = 15
+    hold: int = 24
     hold_memory: int = 150
     still_frames: int = 6
     still_distance: float = 0.05
@@ -283,7 +318,7 @@ class ClassSmoother:
                 self.label = top
                 self._candidate, self._count = -1, 0
         if c.hold > 0 and self.background is not None:
-            self._hold()
+            self._hold(moving)
         if self.background is not None:
             self._gates(moving)
         return self.label, b
@@ -314,7 +349,7 @@ class ClassSmoother:
             self._held = lab
         self.label = lab
 
-    def _hold(self) -> None:
+    def _hold(self, moving: bool | None = None) -> None:
         """The learned hold (module docstring): ``self.label`` is the inner label on entry."""
         c, bg = self.config, self.background
         inner, held = self.label, self._held
@@ -333,7 +368,7 @@ class ClassSmoother:
         self._excursions = [e for e in self._excursions if self._k - e[0] <= memory]
         if held >= 0 and held != bg and inner != held and self._excursions:
             longest = max(n for _, n in self._excursions) + 1  # a margin of one decision
-            if self._run[1] <= min(longest, c.hold // c.hop):
+            if self._run[1] <= min(longest, c.hold // c.hop) and moving is not False:
                 self.label = held
         self._held = self.label
 

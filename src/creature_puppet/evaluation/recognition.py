@@ -15,7 +15,7 @@
   is it. This is the recogniser's own latency; the graph adds the wait for the end of the
   current vertex (``eval`` measures both together).
 * **Real pauses** (:func:`still_ticks`): a performer who truly stands still inside a walk (both
-  feet and the hip centre still, by the legs gate's own rule,
+  feet and the hip centre still over 6 frames, by the legs gate's default rule,
   :func:`~creature_puppet.classify.smoothing.legs_moving`, the same on every clip) should stop
   the creature. The switches of an excursion to ``non_cyclic`` that contains such a tick are
   counted apart (``pause_switches``), so that the flicker is reported with and without them.
@@ -159,30 +159,33 @@ def walk_gesture_clips(data_root: str | Path | None, spec: PuppetSpec | None = N
     return out
 
 
-def still_ticks(motion: PerformerMotion, unit_frames: int, config: SmoothingConfig | None = None) -> np.ndarray:
+def still_ticks(motion: PerformerMotion, unit_frames: int, *, frames: int | None = None,
+                distance: float | None = None) -> np.ndarray:
     """Ticks at which the performer stands still: the legs gate's rule (the feet and the hip
-    centre moved less than ``config.still_distance`` between the halves of the last
-    ``config.still_frames`` frames, :func:`~creature_puppet.classify.smoothing.legs_moving`;
-    with the gate off, the default :class:`SmoothingConfig`'s rule), on the window the runtime
-    reads at each tick (padded with the first frame before the ``unit_frames``-th, as its ring
-    buffer is), at the clip's own calibration.
+    centre moved less than ``distance`` between the halves of the last ``frames`` frames,
+    :func:`~creature_puppet.classify.smoothing.legs_moving`), on the window the runtime reads at
+    each tick (padded with the first frame before the ``unit_frames``-th, as its ring buffer
+    is), at the clip's own calibration. One rule for every clip and every recogniser setting.
 
     Parameters
     ----------
     motion : the clip at the classifier's rate.
     unit_frames : L, the window's frames.
-    config : SmoothingConfig (default ``SmoothingConfig()``).
+    frames, distance : the rule (default: ``SmoothingConfig()``'s ``still_frames`` and
+        ``still_distance``, 6 frames and 5 cm).
 
     Returns
     -------
     ndarray of shape (n_frames,), bool.
     """
-    c = config if config is not None and config.still_frames > 0 else SmoothingConfig()
-    F, L = min(int(c.still_frames), int(unit_frames)), int(unit_frames)
+    d = SmoothingConfig()
+    L = int(unit_frames)
+    F = min(int(d.still_frames if frames is None else frames), L)
+    dist = float(d.still_distance if distance is None else distance)
     p = np.asarray(motion.positions, dtype=float)
     padded = np.concatenate([np.repeat(p[:1], L - 1, axis=0), p])
     idx = np.arange(p.shape[0])[:, None] + (L - F) + np.arange(F)
-    return ~legs_moving(padded[idx], reference_scale(motion.calibration().height_m), F, c.still_distance)
+    return ~legs_moving(padded[idx], reference_scale(motion.calibration().height_m), F, dist)
 
 
 def _pause_switches(labels: np.ndarray, truth: str, still: np.ndarray) -> int:
@@ -267,8 +270,7 @@ def sliding_recognition(
         fps = classifier.features_.fps
         mr = m if abs(m.fps - fps) < 1e-9 else m.resample(fps)
         tr = [truth_of(str(lab)) for lab in mr.labels]
-        still = still_ticks(PerformerMotion(mr.positions, mr.fps, name=m.name), classifier.features_.unit_frames,
-                            config)
+        still = still_ticks(PerformerMotion(mr.positions, mr.fps, name=m.name), classifier.features_.unit_frames)
         tr = [t if t in classes else None for t in tr]
         n = min(len(tr), labels.size)
         labels, tr = labels[:n], tr[:n]
