@@ -173,6 +173,12 @@ def test_legs_gate_holds_a_cyclic_label_while_the_legs_move_and_lets_go_once_the
     assert np.flatnonzero(into == 2)[0] == 10
     to_run, _ = smooth_sequence(_seq((WALK, 10), (RUN, 5)), cfg, background=0, moving=[True] * 15)
     assert np.flatnonzero(to_run == 1)[0] == 10
+    # given as a function, the legs are read only while a stop is pending (the runtime's cost)
+    calls = []
+    sm = ClassSmoother(3, cfg, background=0)
+    for p in _seq((WALK, 10), (STAND, 3)):
+        sm.update(p, lambda: calls.append(1) or True)
+    assert len(calls) == 3 and sm.label == 2
     # a gate of 0 frames is off
     off = SmoothingConfig(hop=1, method="none", shrink=0.0, hold=0, still_frames=0)
     assert np.flatnonzero(smooth_sequence(P, off, background=0, moving=[True] * 22)[0] == 0)[0] == 10

@@ -88,9 +88,9 @@ class SlidingRecogniser:
         x = window_features(window, self.fps, height_m=height_m, spec=self.features)
         _, self.raw_proba = self.classifier.predict_unit(x)
         moving = None
-        if self._gate:
+        if self._gate:  # read by the smoother only when a change away from a cyclic label is pending
             c = self.config
-            moving = bool(legs_moving(window, reference_scale(height_m), c.still_frames, c.still_distance))
+            moving = lambda: bool(legs_moving(window, reference_scale(height_m), c.still_frames, c.still_distance))  # noqa: E731
         k, belief = self._smoother.update(self.raw_proba, moving)
         return self.labels[k], belief.copy()
 

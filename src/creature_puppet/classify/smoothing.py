@@ -86,6 +86,7 @@ once per decision.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import asdict, dataclass
 
 import numpy as np
@@ -281,11 +282,19 @@ class ClassSmoother:
         self._switch = (-1, 0)  # (candidate cyclic label, decisions it has led)
         self._gated = 0  # decisions the legs gate has held the cyclic label
 
-    def update(self, proba: np.ndarray, moving: bool | None = None) -> tuple[int, np.ndarray]:
+    def update(self, proba: np.ndarray, moving: bool | Callable[[], bool] | None = None) -> tuple[int, np.ndarray]:
         """Take one decision's class probabilities, shape (n_classes,), and whether the performer's
-        legs are moving (:func:`legs_moving`; None: unknown, no legs gate); return the reported
-        class index and the smoothed probabilities (a view of :attr:`belief`, overwritten next
-        call)."""
+        legs are moving (:func:`legs_moving`; None: unknown, no legs gate; a function of no
+        argument: called at most once, and only when a change away from a cyclic label is
+        pending, so the runtime reads the legs only then); return the reported class index and the
+        smoothed probabilities (a view of :attr:`belief`, overwritten next call)."""
+        seen: list[bool | None] = []
+
+        def is_moving() -> bool | None:
+            if not seen:
+                seen.append(moving() if callable(moving) else moving)
+            return seen[0]
+
         c = self.config
         p = np.asarray(proba, dtype=float)
         if c.shrink > 0:
@@ -318,12 +327,12 @@ class ClassSmoother:
                 self.label = top
                 self._candidate, self._count = -1, 0
         if c.hold > 0 and self.background is not None:
-            self._hold(moving)
+            self._hold(is_moving)
         if self.background is not None:
-            self._gates(moving)
+            self._gates(is_moving)
         return self.label, b
 
-    def _gates(self, moving: bool | None) -> None:
+    def _gates(self, is_moving: Callable[[], bool | None]) -> None:
         """The cyclic dwell and the legs gate (module docstring): ``self.label`` is the label after
         the learned hold on entry, the reported one on exit."""
         c, bg, prev = self.config, self.background, self._reported
@@ -337,7 +346,7 @@ class ClassSmoother:
                 lab = prev
         else:
             self._switch = (-1, 0)
-        if switching and lab == bg and moving and c.still_frames > 0:
+        if switching and lab == bg and c.still_frames > 0 and is_moving():
             self._gated += 1
             if self._gated * c.hop <= c.moving_hold:
                 lab = prev
@@ -349,7 +358,7 @@ class ClassSmoother:
             self._held = lab
         self.label = lab
 
-    def _hold(self, moving: bool | None = None) -> None:
+    def _hold(self, is_moving: Callable[[], bool | None]) -> None:
         """The learned hold (module docstring): ``self.label`` is the inner label on entry."""
         c, bg = self.config, self.background
         inner, held = self.label, self._held
@@ -368,7 +377,7 @@ class ClassSmoother:
         self._excursions = [e for e in self._excursions if self._k - e[0] <= memory]
         if held >= 0 and held != bg and inner != held and self._excursions:
             longest = max(n for _, n in self._excursions) + 1  # a margin of one decision
-            if self._run[1] <= min(longest, c.hold // c.hop) and moving is not False:
+            if self._run[1] <= min(longest, c.hold // c.hop) and is_moving() is not False:
                 self.label = held
         self._held = self.label
 

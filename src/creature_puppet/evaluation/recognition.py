@@ -356,7 +356,8 @@ def recognition_summary(classifier: MotionClassifier, data_root: str | Path | No
     ``walk_gesture`` and ``gestures`` (:func:`sliding_recognition` of the walk + gesture set and
     of the standing gesture clips in no spec), ``latency`` (of :data:`LATENCY_PERFORMANCES`),
     ``walks``, ``runs`` (with a flight phase), ``runs_without_flight`` and ``flicker`` (all three
-    together: the walks and runs in no spec), ``reliability`` (the classifier's unit
+    together: the walks and runs in no spec; with and without the switches at a real pause,
+    :func:`still_ticks`), ``reliability`` (the classifier's unit
     probabilities on the held-out clips, :class:`Reliability` as a dict) and, for the sliding
     recogniser, ``tick_reliability`` (its smoothed probabilities on every scored tick of the
     walks, runs and gestures in no spec); and ``tables``: name -> :class:`Reliability` (for
