@@ -150,9 +150,10 @@ def test_learned_hold_keeps_a_hesitant_walk_walking_and_a_normal_stop_as_fast(da
     _, clf = fox
     # dataset-1's "not confident" walk pauses at each step (hands at the chest)
     hesitant = load_clip("human/bandai/dataset-1_walk_not-confident_001.bvh", data_root).motion
-    on = sliding_recognition(clf, [hesitant])
-    off = sliding_recognition(clf, [hesitant], SmoothingConfig(hold=0))
-    # measured 32 switches without the hold (about 2 per step), 6 with it; ticks walk 0.647 -> 0.927
+    # the hold alone (the legs gate off): measured 32 switches without it (about 2 per step), 6
+    # with it; ticks walk 0.647 -> 0.927
+    on = sliding_recognition(clf, [hesitant], SmoothingConfig(still_frames=0))
+    off = sliding_recognition(clf, [hesitant], SmoothingConfig(still_frames=0, hold=0))
     assert on["clips"][0]["switches"] <= off["clips"][0]["switches"] / 3
     assert on["accuracy"]["cyclic"] > off["accuracy"]["cyclic"]
     perfs = load_latency_performances(data_root)
@@ -170,12 +171,14 @@ def test_legs_gate_keeps_hesitant_walks_walking_and_stops_as_fast(data_root, fox
     walks = [load_clip(f, data_root).motion for f in HESITANT]
     on = sliding_recognition(clf, walks)
     off = sliding_recognition(clf, walks, SmoothingConfig(still_frames=0))
-    # measured: 16 switches without the gate (6, 6, 4), 4 with it (2, 2, 0): each of those 4 at a
-    # real pause, where the performer stands still and the creature should stop
-    n_on, n_off = (sum(c["switches"] for c in r["clips"]) for r in (on, off))
-    assert n_on <= n_off / 3
-    assert all(c["switches"] == c["pause_switches"] for c in on["clips"])
-    assert on["accuracy"]["cyclic"] > off["accuracy"]["cyclic"]
+    # measured: without the gate 14 switches (6, 4, 4), 10 of them while the legs kept stepping;
+    # with it 10 (2, 8, 0), every one at a real pause: the performer stands still, the creature
+    # stops with them (the hold lets a still performer go)
+    stepping = [sum(c["switches"] - c["pause_switches"] for c in r["clips"]) for r in (on, off)]
+    assert stepping[0] == 0 and stepping[1] >= 8
+    # the "old" walker never stands still: no switch is left, and more of its ticks are walk
+    assert on["clips"][2]["switches"] == 0 < off["clips"][2]["switches"]
+    assert on["clips"][2]["accuracy"] > off["clips"][2]["accuracy"]
     # the way in is unchanged, the way out at most one decision later (measured: the same)
     perfs = load_latency_performances(data_root)
     a, b = sliding_recognition(clf, perfs), sliding_recognition(clf, perfs, SmoothingConfig(still_frames=0))

@@ -65,7 +65,9 @@ switches, 1.6 per minute (walks 1.6, runs 1.2, runs without a flight phase 13.3:
 runs the classifier takes for walks to their end. Ticks walk of the walk + gesture set 0.967 ->
 0.968, standing gestures 0.987 either way; the recogniser's latency on the joined performances
 unchanged (8 in, 7.5 out), on ``eval``'s clips the median exit unchanged (10 frames) and its
-slowest 30 -> 15 (the hold lets a still performer go). Alternatives, the same run:
+slowest 30 -> 15 (the hold lets a still performer go; the price: the "sad" walker's four
+stands now stop the creature, its ticks walk 0.937 -> 0.878; kept walking through them, hold
+without the release: 1.2 switches per minute, the slowest exit 30). Alternatives, the same run:
 ``still_frames`` 4: 6.0 switches per minute (a double support is still for 4 frames), 8: 0.6
 but the way out 7.5 -> 10.5 frames; ``still_distance`` 0.04: 0.6, way out 9, and less tolerant of
 a sensor's jitter (with 2 cm of noise per joint and frame a standing performer reads as moving on
