@@ -155,9 +155,11 @@ class Parameters:
     smoothing_shrink: float = 0.05
     """share of the uniform distribution mixed into the classifier's probabilities before smoothing (its confidence for other performers than the designer is over-stated)"""
     smoothing_hold: int = 24
-    """learned hold: once the performer has left a cyclic motion briefly and come back (a pause at a step), a later change away from it waits up to the longest such excursion, at most this many ticks, and only while the legs move (0: off)"""
+    """learned hold: once the performer has left a cyclic motion briefly and come back (a pause at a step), a later change away from it waits up to the longest such excursion, at most this many ticks, and only until the legs have been still for ``smoothing_hold_release`` ticks (0: off)"""
     smoothing_hold_memory: int = 150
     """learned hold: ticks an excursion is remembered"""
+    smoothing_hold_release: int = 12
+    """learned hold: ticks the legs must have been still (the legs gate's rule) for the hold to let the cyclic motion go"""
     smoothing_still_frames: int = 6
     """legs gate: a cyclic label gives way to ``non_cyclic`` only once the feet and the hip centre have been still over this many frames (0: off; at most ``unit_frames``)"""
     smoothing_still_distance: float = 0.05
@@ -361,7 +363,7 @@ def _parameters(table: dict, path: Path, where: str = "parameters.") -> Paramete
             if not isinstance(v, int) or isinstance(v, bool) or v < 1:
                 raise InputError("must be an integer >= 1", path, field=key)
             kwargs[f.name] = v
-        elif f.name in ("smoothing_hold", "smoothing_moving_hold", "smoothing_cyclic_settle"):
+        elif f.name in ("smoothing_hold", "smoothing_hold_release", "smoothing_moving_hold", "smoothing_cyclic_settle"):
             if not isinstance(v, int) or isinstance(v, bool) or v < 0:
                 raise InputError("must be an integer >= 0", path, field=key)
             kwargs[f.name] = v

@@ -223,3 +223,21 @@ def test_legs_moving_sees_steps_and_travel_but_not_a_sensor_s_jitter():
     # only the last `frames` frames count, and a batch gives one flag per window
     assert not legs_moving(np.concatenate([swing, still]), 1.0, 6, 0.05)
     assert legs_moving(np.stack([still, swing]), 1.0, 6, 0.05).tolist() == [False, True]
+
+
+def test_learned_hold_lets_a_performer_go_once_the_legs_have_been_still_for_hold_release():
+    # a pause while the legs step (the gate keeps the walk, the hold learns it), then a real stop
+    P = _seq((WALK, 10), (STAND, 3), (WALK, 10), (STAND, 12))
+
+    def stop(moving, **kw):
+        cfg = SmoothingConfig(hop=1, method="none", shrink=0.0, hold=15, hold_memory=150, **kw)
+        lab, _ = smooth_sequence(P, cfg, background=0, moving=moving)
+        if moving is not None and kw.get("moving_hold", 1) > 0:
+            assert np.all(lab[:23] == 2)  # the gate kept the walk through the first pause
+        return 23 + int(np.flatnonzero(lab[23:] == 0)[0])
+
+    legs = [True] * 23 + [False] * 12
+    assert stop(legs, hold_release=4) == 23 + 3  # the 4th decision with the legs still
+    assert stop(legs, hold_release=0) == 23  # at once
+    # legs that keep stepping, or none known: the hold's own length (the pause's 3 decisions + 1)
+    assert stop([True] * 35, hold_release=4, moving_hold=0) == stop(None, hold_release=4) == 23 + 4

@@ -172,8 +172,7 @@ def test_legs_gate_keeps_hesitant_walks_walking_and_stops_as_fast(data_root, fox
     on = sliding_recognition(clf, walks)
     off = sliding_recognition(clf, walks, SmoothingConfig(still_frames=0))
     # measured: without the gate 14 switches (6, 4, 4), 10 of them while the legs kept stepping;
-    # with it 10 (2, 8, 0), every one at a real pause: the performer stands still, the creature
-    # stops with them (the hold lets a still performer go)
+    # with it 4 (2, 2, 0): the first stand of the two performers who stand still mid-walk
     stepping = [sum(c["switches"] - c["pause_switches"] for c in r["clips"]) for r in (on, off)]
     assert stepping[0] == 0 and stepping[1] >= 8
     # the "old" walker never stands still: no switch is left, and more of its ticks are walk

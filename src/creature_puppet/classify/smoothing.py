@@ -32,8 +32,9 @@ between two runs of one cyclic label (a hesitant walk that pauses at each step: 
 for a few frames, walk again). Once the performer has made excursions from the cyclic label in
 the last ``hold_memory`` ticks, a new change away from it is reported only after it has lasted
 longer than the longest of them plus a margin of one decision, at most ``hold`` ticks, and only
-while the legs move (below): a performer who stands still is let go at once. A performer who has
-never paused is not held at all, so a normal walk stops as fast as before.
+until the legs have been still (the legs gate's rule, below) for ``hold_release`` ticks: a
+performer who stands still is let go. A performer who has never paused is not held at all, so a
+normal walk stops as fast as before.
 
 Last, two gates (needs the background class):
 
@@ -59,23 +60,23 @@ returns from them, and 11 walk / run alternations of runs (dataset-2's "exhauste
 "tired" and "feminine") and one of a run without a flight phase. In 10 of the 13 dips the legs
 moved throughout (no tick still by the legs gate's rule; hips 0.2-0.9 m/s, faster foot 0.8-1.9
 m/s); the other 3 hold a real pause (dataset-1's "not confident" and "sad" walkers stand still on
-14 and 26 ticks, and CMU 05_01 stops in its last frames). With the gates and hold 24: 14
-switches, 1.6 per minute (walks 1.6, runs 1.2, runs without a flight phase 13.3: one switch in
-4.5 s); the walks' 11 are all at those real pauses (0.35 per minute without them), the runs' 2 are
-runs the classifier takes for walks to their end. Ticks walk of the walk + gesture set 0.967 ->
-0.968, standing gestures 0.987 either way; the recogniser's latency on the joined performances
-unchanged (8 in, 7.5 out), on ``eval``'s clips the median exit unchanged (10 frames) and its
-slowest 30 -> 15 (the hold lets a still performer go; the price: the "sad" walker's four
-stands now stop the creature, its ticks walk 0.937 -> 0.878; kept walking through them, hold
-without the release: 1.2 switches per minute, the slowest exit 30). Alternatives, the same run:
-``still_frames`` 4: 6.0 switches per minute (a double support is still for 4 frames), 8: 0.6
-but the way out 7.5 -> 10.5 frames; ``still_distance`` 0.04: 0.6, way out 9, and less tolerant of
-a sensor's jitter (with 2 cm of noise per joint and frame a standing performer reads as moving on
-40 % of the ticks, against 14 % at 0.05; 1 cm: 1.9 %, 1.3 %), 0.06: 3.5; ``moving_hold`` 3: 2.3,
-6: 1.9, 9 to 30: 1.6; ``hold`` 15: 1.9, 0: 2.7; ``cyclic_dwell`` 1: 2.5 (runs 6.2), 2 or 3: 2.0,
-6: 1.6; ``cyclic_settle`` 0 slows the way into a run that passes a walk (8 -> 12.5 frames), 60:
-2.1 (runs 3.7). The recogniser alone on ``eval``'s clips took 9, 11, 30 and 6 frames back to
-non_cyclic before, 9, 11, 15 and 9 now. (A separate
+14 and 26 ticks, and CMU 05_01 stops in its last frames). With the gates, hold 24 and
+``hold_release`` 12: 8 switches, 0.9 per minute (walks 0.7, runs 1.2, runs without a flight
+phase 13.3: one switch in 4.5 s); the walks' 5 are all at real pauses (the first stand of the two performers who stand
+still, nothing learned yet, and CMU 05_01's last frames: 0.35 per minute without them), the
+runs' 2 are runs the classifier takes for walks to their end. Ticks walk of the walk + gesture set
+0.967 -> 0.971, of the walks 0.967 -> 0.971, standing gestures 0.987 either way; the recogniser's
+latency on the joined performances unchanged (8 in, 7.5 out), on ``eval``'s clips the median exit
+unchanged (10 frames) and its slowest 30 -> 18 (the hold lets a still performer go).
+Alternatives, the same run: ``still_frames`` 4: 3.7 switches per minute (a double support is
+still for 4 frames), 8: 0.3 but the way out 7.5 -> 10.5 frames; ``still_distance`` 0.04: 0.6, way
+out 9, and less tolerant of a sensor's jitter (with 2 cm of noise per joint and frame a standing
+performer reads as moving on 40 % of the ticks, against 14 % at 0.05; 1 cm: 1.9 %, 1.3 %), 0.06:
+1.4; ``moving_hold`` 3: 1.6, 6: 1.2, 9 to 30: 0.9; ``hold`` 15: 1.2, 0: 2.7; ``hold_release`` 0
+(at once): 1.6, slowest exit 15; 6: 1.2, 15; 15: 0.9, 21; never: 0.9, 30; ``cyclic_dwell`` 1: 1.9
+(runs 6.2), 2 or 3: 1.3, 6: 0.9; ``cyclic_settle`` 0 slows the way into a run that passes a walk
+(8 -> 12.5 frames), 60: 1.4 (runs 3.7). The recogniser alone on ``eval``'s clips took 9, 11, 30
+and 6 frames back to non_cyclic before, 9, 11, 18 and 9 now. (A separate
 "are the legs in a cycle" decision, the autocorrelation of the feet's separation in the hips'
 facing over the last 1.5 s at lags of 8-40 frames, held the cyclic label as well (5.0 switches
 per minute at a correlation above 0.5) but delayed the way back to non_cyclic from 8 to 15
@@ -83,7 +84,7 @@ frames (2 s window: 24): a stopped walk stays periodic over the window. Not adop
 
 All state is a few arrays of n_classes; one :meth:`ClassSmoother.update` costs a few
 microseconds, :func:`legs_moving` on one window 30 (on this project's 2-core machine under load),
-once per decision.
+read at most once per decision and only while the hold is armed or a stop is pending.
 """
 
 from __future__ import annotations
@@ -126,6 +127,9 @@ class SmoothingConfig:
     hold : int — the learned hold's longest delay of a change away from a cyclic label, ticks
         (0: no hold). Needs the smoother's ``background``.
     hold_memory : int — how long an excursion is remembered, ticks.
+    hold_release : int — ticks of still legs (:func:`legs_moving`, read at each decision while
+        the hold is armed: a cyclic label reported and an excursion remembered) after which the
+        learned hold lets the cyclic label go (at most one decision: at once).
     still_frames : int — the legs gate: frames over which the feet and the hip centre must be
         still before a cyclic label gives way to the background class (0: no gate; at most the
         window's L). Needs the smoother's ``background`` and a ``moving`` flag per decision.
@@ -150,6 +154,7 @@ class SmoothingConfig:
     shrink: float = 0.05
     hold: int = 24
     hold_memory: int = 150
+    hold_release: int = 12
     still_frames: int = 6
     still_distance: float = 0.05
     moving_hold: int = 15
@@ -181,7 +186,7 @@ class SmoothingConfig:
             raise ValueError(f"hold: expected an integer >= 0, got {self.hold!r}")
         if not (isinstance(self.hold_memory, (int, np.integer)) and self.hold_memory >= 1):
             raise ValueError(f"hold_memory: expected an integer >= 1, got {self.hold_memory!r}")
-        for name in ("still_frames", "moving_hold", "cyclic_settle"):
+        for name in ("hold_release", "still_frames", "moving_hold", "cyclic_settle"):
             v = getattr(self, name)
             if not (isinstance(v, (int, np.integer)) and v >= 0):
                 raise ValueError(f"{name}: expected an integer >= 0, got {v!r}")
@@ -202,7 +207,7 @@ def smoothing_config(params: object) -> SmoothingConfig:
     :class:`creature_puppet.config.Parameters`: ``recognition_hop``, ``smoothing``,
     ``smoothing_stay``, ``smoothing_stay_cyclic``, ``smoothing_evidence``, ``smoothing_cyclic_switch``,
     ``smoothing_min_dwell``, ``smoothing_shrink``, ``smoothing_hold``, ``smoothing_hold_memory``,
-    ``smoothing_still_frames``, ``smoothing_still_distance``, ``smoothing_moving_hold``,
+    ``smoothing_hold_release``, ``smoothing_still_frames``, ``smoothing_still_distance``, ``smoothing_moving_hold``,
     ``smoothing_cyclic_dwell``, ``smoothing_cyclic_settle``; missing ones take the defaults)."""
     d = SmoothingConfig()
     return SmoothingConfig(
@@ -216,6 +221,7 @@ def smoothing_config(params: object) -> SmoothingConfig:
         shrink=float(getattr(params, "smoothing_shrink", d.shrink)),
         hold=int(getattr(params, "smoothing_hold", d.hold)),
         hold_memory=int(getattr(params, "smoothing_hold_memory", d.hold_memory)),
+        hold_release=int(getattr(params, "smoothing_hold_release", d.hold_release)),
         still_frames=int(getattr(params, "smoothing_still_frames", d.still_frames)),
         still_distance=float(getattr(params, "smoothing_still_distance", d.still_distance)),
         moving_hold=int(getattr(params, "smoothing_moving_hold", d.moving_hold)),
@@ -278,6 +284,7 @@ class ClassSmoother:
         self._prev_run = -1
         self._excursions: list[tuple[int, int]] = []  # (decision it ended at, length in decisions)
         self._held = -1
+        self._still = 0  # decisions the legs have been still while the hold is armed
         # the gates: last reported label and its age (decisions), the cyclic dwell's candidate
         self._reported = -1
         self._age = 0
@@ -377,9 +384,12 @@ class ClassSmoother:
             self._run = (inner, 1)
         memory = max(1, c.hold_memory // c.hop)
         self._excursions = [e for e in self._excursions if self._k - e[0] <= memory]
-        if held >= 0 and held != bg and inner != held and self._excursions:
+        # armed (a cyclic label held, excursions remembered): count the decisions the legs are still
+        armed = held >= 0 and held != bg and bool(self._excursions)
+        self._still = self._still + 1 if armed and is_moving() is False else 0
+        if armed and inner != held:
             longest = max(n for _, n in self._excursions) + 1  # a margin of one decision
-            if self._run[1] <= min(longest, c.hold // c.hop) and is_moving() is not False:
+            if self._run[1] <= min(longest, c.hold // c.hop) and self._still < max(1, -(-c.hold_release // c.hop)):
                 self.label = held
         self._held = self.label
 

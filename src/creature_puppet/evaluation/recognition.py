@@ -43,8 +43,8 @@ from ..classify.clips import airborne_fraction, classify_clip
 from ..classify.recogniser import recognise_clip
 from ..classify.reliability import Reliability, reliability
 from ..classify.smoothing import SmoothingConfig, legs_moving
-from ..core.calibration import reference_scale
 from ..config import PuppetSpec
+from ..core.calibration import reference_scale
 from ..core.conventions import NON_CYCLIC
 from ..core.motion import PerformerMotion
 from .data import DEFAULT_TRUTH, heldout_clips, subject_group
