@@ -26,34 +26,78 @@ Bandai dataset-2 and CMU / test: dataset-1) without, 0.003 / 0.018 with ``shrink
 value chosen on the validation clips (0.1: 0.028 / 0.047).
 
 then, for every method, a minimum dwell: a new label is reported only once it has been the most
-probable for ``min_dwell`` consecutive decisions (1: at once); and last a **learned hold**
+probable for ``min_dwell`` consecutive decisions (1: at once); then a **learned hold**
 (``hold``, ``hold_memory``; needs the background class): an *excursion* is a run of another label
 between two runs of one cyclic label (a hesitant walk that pauses at each step: walk, non_cyclic
 for a few frames, walk again). Once the performer has made excursions from the cyclic label in
 the last ``hold_memory`` ticks, a new change away from it is reported only after it has lasted
-longer than the longest of them plus a margin of one decision, and at most ``hold`` ticks. A
-performer who has never paused is not held at all, so a normal walk stops as fast as before.
-Measured on the walks and runs of the shared data in no spec with the Fox design: label switches
-per minute within one motion 12.5 -> 4.3 (hold 15, memory 150; 4.0 with memory 300, 3.5 with
-hold 24 and memory 300), latency on the joined performances unchanged (into a cyclic motion 8,
-back to non_cyclic 8 frames), the walk + gesture set 0.946 -> 0.967 walk. The price: a performer
-who paused within the memory waits up to ``hold`` ticks longer for the creature to stop: on
-``eval``'s joined performances the median way back to non_cyclic stays 11 frames, but one exit
-(a run taken for a walk with dips, then a bow) takes 30 frames instead of 15. Shorter holds
-flicker more (hold 9: 5.9 switches per minute, hold 6: 7.7). (A separate "are the legs in a cycle" decision, the autocorrelation of
-the feet's separation in the hips' facing over the last 1.5 s at lags of 8-40 frames, held the
-cyclic label as well (5.0 switches per minute at a correlation above 0.5) but delayed the way
-back to non_cyclic from 8 to 15 frames (2 s window: 24): a stopped walk stays periodic over the
-window. Not adopted.)
+longer than the longest of them plus a margin of one decision, at most ``hold`` ticks, and only
+until the legs have been still (the legs gate's rule, below) for ``hold_release`` ticks: a
+performer who stands still is let go. A performer who has never paused is not held at all, so a
+normal walk stops as fast as before.
 
-All state is a few arrays of n_classes; one :meth:`ClassSmoother.update` costs a few microseconds.
+Last, two gates (needs the background class):
+
+**legs gate** (``still_frames``, ``still_distance``, ``moving_hold``)
+    a cyclic label gives way to the background class only once the performer's legs are still:
+    :func:`legs_moving` (the feet and the hip centre, averaged over the older and the newer half
+    of the last ``still_frames`` frames, moved less than ``still_distance`` at the reference
+    stature), read from the recogniser's own window at each decision; while they move, the
+    cyclic label is kept, at most ``moving_hold`` ticks. Walking is what the legs do: a dip of
+    the classifier while the feet still step is not a stop. The gate never delays an entry
+    into a cyclic motion nor a change between two.
+**cyclic dwell** (``cyclic_dwell``, ``cyclic_settle``)
+    once a cyclic label has been reported for ``cyclic_settle`` ticks, a change to another
+    cyclic label is reported only after it has led for ``cyclic_dwell`` consecutive decisions.
+    A label not yet settled (a walk on the way into a run) is corrected at once, so the way in
+    is not slower.
+
+Measured on the walks and runs of the shared data in no spec with the Fox design (``classify-eval
+--protocol spec``): the 37 label switches within one motion of the previous design (4.3 per
+minute: hold 15, no gates) were 13 dips of walks to non_cyclic (3-15 frames, 8 of them 3-6;
+dataset-1's hesitant and stylised walks: "not confident", "sad", "old", "proud", "musical"), 12
+returns from them, and 11 walk / run alternations of runs (dataset-2's "exhausted", dataset-1's
+"tired" and "feminine") and one of a run without a flight phase. In 10 of the 13 dips the legs
+moved throughout (no tick still by the legs gate's rule; hips 0.2-0.9 m/s, faster foot 0.8-1.9
+m/s); the other 3 hold a real pause (dataset-1's "not confident" and "sad" walkers stand still on
+14 and 26 ticks, and CMU 05_01 stops in its last frames). With the gates, hold 24 and
+``hold_release`` 12: 8 switches, 0.9 per minute (walks 0.7, runs 1.2, runs without a flight
+phase 13.3: one switch in 4.5 s); the walks' 5 are all at real pauses (the first stand of the two performers who stand
+still, nothing learned yet, and CMU 05_01's last frames: 0.35 per minute without them), the
+runs' 2 are runs the classifier takes for walks to their end. Ticks walk of the walk + gesture set
+0.967 -> 0.971, of the walks 0.967 -> 0.971, standing gestures 0.987 either way; the recogniser's
+latency on the joined performances unchanged (8 in, 7.5 out), on ``eval``'s clips the median exit
+unchanged (10 frames) and its slowest 30 -> 18 (the hold lets a still performer go).
+Alternatives, the same run: ``still_frames`` 4: 3.7 switches per minute (a double support is
+still for 4 frames), 8: 0.3 but the way out 7.5 -> 10.5 frames; ``still_distance`` 0.04: 0.6, way
+out 9, and less tolerant of a sensor's jitter (with 2 cm of noise per joint and frame a standing
+performer reads as moving on 40 % of the ticks, against 14 % at 0.05; 1 cm: 1.9 %, 1.3 %), 0.06:
+1.4; ``moving_hold`` 3: 1.6, 6: 1.2, 9 to 30: 0.9; ``hold`` 15: 1.2, 0: 2.7; ``hold_release`` 0
+(at once): 1.6, slowest exit 15; 6: 1.2, 15; 15: 0.9, 21; never: 0.9, 30; ``cyclic_dwell`` 1: 1.9
+(runs 6.2), 2 or 3: 1.3, 6: 0.9; ``cyclic_settle`` 0 slows the way into a run that passes a walk
+(8 -> 12.5 frames), 60: 1.4 (runs 3.7). The recogniser alone on ``eval``'s clips took 9, 11, 30
+and 6 frames back to non_cyclic before, 9, 11, 18 and 9 now. (A separate
+"are the legs in a cycle" decision, the autocorrelation of the feet's separation in the hips'
+facing over the last 1.5 s at lags of 8-40 frames, held the cyclic label as well (5.0 switches
+per minute at a correlation above 0.5) but delayed the way back to non_cyclic from 8 to 15
+frames (2 s window: 24): a stopped walk stays periodic over the window. Not adopted.)
+
+All state is a few arrays of n_classes; one :meth:`ClassSmoother.update` costs a few
+microseconds, :func:`legs_moving` on one window 30 (on this project's 2-core machine under load),
+read at most once per decision and only while the hold is armed or a stop is pending.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import asdict, dataclass
 
 import numpy as np
+
+from ..core.conventions import PERFORMER_INDEX
+
+#: The joints the legs gate reads (:func:`legs_moving`): the feet, then the hips.
+_LEGS = [PERFORMER_INDEX[j] for j in ("l_foot", "r_foot", "l_hip", "r_hip")]
 
 #: The smoothing methods (see the module docstring).
 SMOOTHING_METHODS = ("filter", "ema", "none")
@@ -83,6 +127,19 @@ class SmoothingConfig:
     hold : int — the learned hold's longest delay of a change away from a cyclic label, ticks
         (0: no hold). Needs the smoother's ``background``.
     hold_memory : int — how long an excursion is remembered, ticks.
+    hold_release : int — ticks of still legs (:func:`legs_moving`, read at each decision while
+        the hold is armed: a cyclic label reported and an excursion remembered) after which the
+        learned hold lets the cyclic label go (at most one decision: at once).
+    still_frames : int — the legs gate: frames over which the feet and the hip centre must be
+        still before a cyclic label gives way to the background class (0: no gate; at most the
+        window's L). Needs the smoother's ``background`` and a ``moving`` flag per decision.
+    still_distance : float — the legs gate: metres (performer at the reference stature) that the
+        feet and the hip centre may move between the two halves of the last ``still_frames``
+        frames (their means) and still count as still.
+    moving_hold : int — the legs gate's longest delay of a change to the background class, ticks.
+    cyclic_dwell : int — decisions a change from one cyclic label to another must lead once the
+        current one has been reported for ``cyclic_settle`` ticks (1: at once).
+    cyclic_settle : int — ticks after which a cyclic label is settled (``cyclic_dwell`` applies).
     """
 
     hop: int = 3
@@ -95,8 +152,14 @@ class SmoothingConfig:
     min_dwell: int = 1
     cyclic_switch: float = 0.05
     shrink: float = 0.05
-    hold: int = 15
+    hold: int = 24
     hold_memory: int = 150
+    hold_release: int = 12
+    still_frames: int = 6
+    still_distance: float = 0.05
+    moving_hold: int = 15
+    cyclic_dwell: int = 4
+    cyclic_settle: int = 30
 
     def __post_init__(self) -> None:
         if not (isinstance(self.hop, (int, np.integer)) and self.hop >= 1):
@@ -123,6 +186,16 @@ class SmoothingConfig:
             raise ValueError(f"hold: expected an integer >= 0, got {self.hold!r}")
         if not (isinstance(self.hold_memory, (int, np.integer)) and self.hold_memory >= 1):
             raise ValueError(f"hold_memory: expected an integer >= 1, got {self.hold_memory!r}")
+        for name in ("hold_release", "still_frames", "moving_hold", "cyclic_settle"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, np.integer)) and v >= 0):
+                raise ValueError(f"{name}: expected an integer >= 0, got {v!r}")
+        if self.still_frames == 1:
+            raise ValueError("still_frames: expected 0 (no gate) or at least 2 frames, got 1")
+        if not self.still_distance > 0:
+            raise ValueError(f"still_distance: must be positive, got {self.still_distance!r}")
+        if not (isinstance(self.cyclic_dwell, (int, np.integer)) and self.cyclic_dwell >= 1):
+            raise ValueError(f"cyclic_dwell: expected an integer >= 1, got {self.cyclic_dwell!r}")
 
     def to_dict(self) -> dict:
         """Plain data (for the model file's JSON)."""
@@ -133,8 +206,9 @@ def smoothing_config(params: object) -> SmoothingConfig:
     """The :class:`SmoothingConfig` of a spec's ``[parameters]`` (a
     :class:`creature_puppet.config.Parameters`: ``recognition_hop``, ``smoothing``,
     ``smoothing_stay``, ``smoothing_stay_cyclic``, ``smoothing_evidence``, ``smoothing_cyclic_switch``,
-    ``smoothing_min_dwell``, ``smoothing_shrink``, ``smoothing_hold``, ``smoothing_hold_memory``;
-    missing ones take the defaults)."""
+    ``smoothing_min_dwell``, ``smoothing_shrink``, ``smoothing_hold``, ``smoothing_hold_memory``,
+    ``smoothing_hold_release``, ``smoothing_still_frames``, ``smoothing_still_distance``, ``smoothing_moving_hold``,
+    ``smoothing_cyclic_dwell``, ``smoothing_cyclic_settle``; missing ones take the defaults)."""
     d = SmoothingConfig()
     return SmoothingConfig(
         hop=int(getattr(params, "recognition_hop", d.hop)),
@@ -147,6 +221,12 @@ def smoothing_config(params: object) -> SmoothingConfig:
         shrink=float(getattr(params, "smoothing_shrink", d.shrink)),
         hold=int(getattr(params, "smoothing_hold", d.hold)),
         hold_memory=int(getattr(params, "smoothing_hold_memory", d.hold_memory)),
+        hold_release=int(getattr(params, "smoothing_hold_release", d.hold_release)),
+        still_frames=int(getattr(params, "smoothing_still_frames", d.still_frames)),
+        still_distance=float(getattr(params, "smoothing_still_distance", d.still_distance)),
+        moving_hold=int(getattr(params, "smoothing_moving_hold", d.moving_hold)),
+        cyclic_dwell=int(getattr(params, "smoothing_cyclic_dwell", d.cyclic_dwell)),
+        cyclic_settle=int(getattr(params, "smoothing_cyclic_settle", d.cyclic_settle)),
     )
 
 
@@ -204,10 +284,26 @@ class ClassSmoother:
         self._prev_run = -1
         self._excursions: list[tuple[int, int]] = []  # (decision it ended at, length in decisions)
         self._held = -1
+        self._still = 0  # decisions the legs have been still while the hold is armed
+        # the gates: last reported label and its age (decisions), the cyclic dwell's candidate
+        self._reported = -1
+        self._age = 0
+        self._switch = (-1, 0)  # (candidate cyclic label, decisions it has led)
+        self._gated = 0  # decisions the legs gate has held the cyclic label
 
-    def update(self, proba: np.ndarray) -> tuple[int, np.ndarray]:
-        """Take one decision's class probabilities, shape (n_classes,); return the reported class
-        index and the smoothed probabilities (a view of :attr:`belief`, overwritten next call)."""
+    def update(self, proba: np.ndarray, moving: bool | Callable[[], bool] | None = None) -> tuple[int, np.ndarray]:
+        """Take one decision's class probabilities, shape (n_classes,), and whether the performer's
+        legs are moving (:func:`legs_moving`; None: unknown, no legs gate; a function of no
+        argument: called at most once, and only when a change away from a cyclic label is
+        pending, so the runtime reads the legs only then); return the reported class index and the
+        smoothed probabilities (a view of :attr:`belief`, overwritten next call)."""
+        seen: list[bool | None] = []
+
+        def is_moving() -> bool | None:
+            if not seen:
+                seen.append(moving() if callable(moving) else moving)
+            return seen[0]
+
         c = self.config
         p = np.asarray(proba, dtype=float)
         if c.shrink > 0:
@@ -240,10 +336,38 @@ class ClassSmoother:
                 self.label = top
                 self._candidate, self._count = -1, 0
         if c.hold > 0 and self.background is not None:
-            self._hold()
+            self._hold(is_moving)
+        if self.background is not None:
+            self._gates(is_moving)
         return self.label, b
 
-    def _hold(self) -> None:
+    def _gates(self, is_moving: Callable[[], bool | None]) -> None:
+        """The cyclic dwell and the legs gate (module docstring): ``self.label`` is the label after
+        the learned hold on entry, the reported one on exit."""
+        c, bg, prev = self.config, self.background, self._reported
+        lab = self.label
+        switching = prev >= 0 and prev != bg and lab != prev
+        if switching and lab != bg and c.cyclic_dwell > 1 and self._age * c.hop >= c.cyclic_settle:
+            cand, n = self._switch
+            n = n + 1 if cand == lab else 1
+            self._switch = (lab, n)
+            if n < c.cyclic_dwell:
+                lab = prev
+        else:
+            self._switch = (-1, 0)
+        if switching and lab == bg and c.still_frames > 0 and is_moving():
+            self._gated += 1
+            if self._gated * c.hop <= c.moving_hold:
+                lab = prev
+        else:
+            self._gated = 0
+        self._age = self._age + 1 if lab == prev else 1
+        self._reported = lab
+        if self._held >= 0:
+            self._held = lab
+        self.label = lab
+
+    def _hold(self, is_moving: Callable[[], bool | None]) -> None:
         """The learned hold (module docstring): ``self.label`` is the inner label on entry."""
         c, bg = self.config, self.background
         inner, held = self.label, self._held
@@ -260,15 +384,51 @@ class ClassSmoother:
             self._run = (inner, 1)
         memory = max(1, c.hold_memory // c.hop)
         self._excursions = [e for e in self._excursions if self._k - e[0] <= memory]
-        if held >= 0 and held != bg and inner != held and self._excursions:
+        # armed (a cyclic label held, excursions remembered): count the decisions the legs are still
+        armed = held >= 0 and held != bg and bool(self._excursions)
+        self._still = self._still + 1 if armed and is_moving() is False else 0
+        if armed and inner != held:
             longest = max(n for _, n in self._excursions) + 1  # a margin of one decision
-            if self._run[1] <= min(longest, c.hold // c.hop):
+            if self._run[1] <= min(longest, c.hold // c.hop) and self._still < max(1, -(-c.hold_release // c.hop)):
                 self.label = held
         self._held = self.label
 
 
+def legs_moving(positions: np.ndarray, scale: float | np.ndarray, frames: int, distance: float) -> np.ndarray:
+    """Whether the performer's legs or pelvis moved over the last ``frames`` frames: the legs
+    gate's flag (module docstring).
+
+    The feet and the hip centre (the mean of the hips) are averaged over the older and the newer
+    half of the frames; the legs are moving when any of the three moved more than ``distance``
+    between the two means (the means keep a sensor's jitter of a centimetre or two from counting).
+
+    Parameters
+    ----------
+    positions : ndarray of shape (..., frames, 15, 3) — the last ``frames`` performer frames,
+        oldest first, metres (world positions: travel over the floor counts as moving).
+    scale : float or ndarray broadcasting to positions.shape[:-3] — factor to the reference
+        stature (:func:`~creature_puppet.core.calibration.reference_scale`).
+    frames : int — frames read (>= 2; only the last ``frames`` of axis -3 are read).
+    distance : float — metres at the reference stature.
+
+    Returns
+    -------
+    ndarray of shape positions.shape[:-3], bool.
+    """
+    p = np.asarray(positions, dtype=float)
+    if frames < 2 or p.shape[-3] < frames:
+        raise ValueError(f"legs_moving: needs frames >= 2 and at least that many positions, got {frames} of {p.shape[-3]}")
+    q = p[..., -frames:, _LEGS, :]  # (..., frames, 4, 3): feet, hips
+    h = frames // 2
+    d = q[..., h:, :, :].sum(axis=-3) * (1.0 / (frames - h)) - q[..., :h, :, :].sum(axis=-3) * (1.0 / h)
+    d[..., 2, :] += d[..., 3, :]
+    d[..., 2, :] *= 0.5  # (..., 4, 3): the feet's and the hip centre's moves (the last row unused)
+    moved2 = np.einsum("...jk,...jk->...j", d[..., :3, :], d[..., :3, :]).max(axis=-1)
+    return moved2 * np.square(np.asarray(scale, dtype=float)) > distance * distance
+
+
 def smooth_sequence(proba: np.ndarray, config: SmoothingConfig | None = None,
-                    background: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+                    background: int | None = None, moving: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Run a :class:`ClassSmoother` over a sequence of decisions (offline evaluation).
 
     Parameters
@@ -276,6 +436,8 @@ def smooth_sequence(proba: np.ndarray, config: SmoothingConfig | None = None,
     proba : ndarray of shape (n_decisions, n_classes) — the classifier's probabilities, one row
         per decision (every ``config.hop`` ticks).
     config, background : as :class:`ClassSmoother`.
+    moving : ndarray of shape (n_decisions,), bool, optional — the legs gate's flag per decision
+        (:func:`legs_moving`; None: no gate).
 
     Returns
     -------
@@ -285,10 +447,12 @@ def smooth_sequence(proba: np.ndarray, config: SmoothingConfig | None = None,
     P = np.asarray(proba, dtype=float)
     if P.ndim != 2:
         raise ValueError(f"proba: expected shape (n_decisions, n_classes), got {P.shape}")
+    if moving is not None and len(moving) != P.shape[0]:
+        raise ValueError(f"moving: expected {P.shape[0]} flags, got {len(moving)}")
     sm = ClassSmoother(P.shape[1], config, background)
     labels = np.empty(P.shape[0], dtype=np.int64)
     belief = np.empty_like(P)
     for k in range(P.shape[0]):
-        labels[k], b = sm.update(P[k])
+        labels[k], b = sm.update(P[k], None if moving is None else bool(moving[k]))
         belief[k] = b
     return labels, belief
