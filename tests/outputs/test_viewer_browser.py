@@ -22,13 +22,19 @@ REPO = Path(__file__).resolve().parents[2]
 #: Chromium flags known to work on this kind of machine (no GPU, closed network).
 CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
                  "--disable-background-networking", "--disable-component-update", "--disable-sync"]
-#: Counts the animation frames the page draws (websocket messages are counted by Playwright: viser's
+#: Counts the browser's animation frames (websocket messages are counted by Playwright: viser's
 #: client reads its socket in a web worker).
 COUNTERS_JS = """
 window.__cp = {raf: 0};
 const tick = () => { window.__cp.raf += 1; requestAnimationFrame(tick); };
 requestAnimationFrame(tick);
 """
+#: The page's own counters: animation frames, and the frames its three.js renderer drew
+#: (``WebGLRenderer.info``, which viser exposes to browser tests as ``__viserTestpoints``).
+READ_COUNTERS_JS = """() => ({raf: window.__cp.raf,
+  drawn: window.__viserTestpoints ? window.__viserTestpoints.rendererInfo.render.frame : -1})"""
+#: How long the frame rate is measured, seconds.
+FPS_WINDOW_S = 3.0
 
 
 def _chromium() -> str:
@@ -102,15 +108,19 @@ def test_viewer_shows_both_figures_moving_in_chromium(fox_model_path, data_root,
                 end = time.monotonic() + 30
                 while ws["msgs"] < 30 and time.monotonic() < end:
                     page.wait_for_timeout(100)
-                page.wait_for_timeout(7000)  # SwiftShader: the page draws at a few fps; let the scene settle
-                c0, t0 = {**ws, **page.evaluate("window.__cp")}, time.perf_counter()
+                # the scene is up once the page has drawn a second's worth of frames with the updates
+                # flowing (the first frames compile the shaders, at a few a second in software GL)
+                drawn = page.evaluate(READ_COUNTERS_JS)["drawn"]
+                page.wait_for_function(f"window.__viserTestpoints.rendererInfo.render.frame >= {drawn + 30}",
+                                       timeout=30_000)
+                c0, t0 = {**ws, **page.evaluate(READ_COUNTERS_JS)}, time.perf_counter()
+                page.wait_for_timeout(int(FPS_WINDOW_S * 1e3))
+                c1, t1 = {**ws, **page.evaluate(READ_COUNTERS_JS)}, time.perf_counter()
                 shot1 = tmp_path / "viewer_1.png"
                 page.screenshot(path=str(shot1))
                 page.wait_for_timeout(1500)
                 shot2 = tmp_path / "viewer_2.png"
                 page.screenshot(path=str(shot2))
-                page.wait_for_timeout(1000)
-                c1, t1 = {**ws, **page.evaluate("window.__cp")}, time.perf_counter()
                 # a control's round trip: page -> viewer process -> the loop's tick thread -> the overlay
                 overlay_before = page.get_by_text(re.compile(r"filter (on|off)$")).inner_text()
                 page.get_by_label("One Euro filter").click()
@@ -147,9 +157,10 @@ def test_viewer_shows_both_figures_moving_in_chromium(fox_model_path, data_root,
     moved_right = int((np.abs(a[scene, right].astype(int) - b[scene, right]).sum(axis=2) > 60).sum())
     assert moved_left > 50 and moved_right > 50, (moved_left, moved_right)
     # the page receives what the server pushes (websocket messages: one batched update per frame,
-    # plus the overlay a few times a second); the rates are written down, not asserted
+    # plus the overlay a few times a second) and draws it: frames per second from the page's counters
     dt = t1 - t0
-    rates = {"client_messages_per_s": (c1["msgs"] - c0["msgs"]) / dt, "client_animation_fps": (c1["raf"] - c0["raf"]) / dt,
+    rates = {"client_drawn_fps": (c1["drawn"] - c0["drawn"]) / dt,
+             "client_messages_per_s": (c1["msgs"] - c0["msgs"]) / dt, "client_animation_fps": (c1["raf"] - c0["raf"]) / dt,
              "client_kB_per_s": (c1["bytes"] - c0["bytes"]) / dt / 1e3, "server_pushed_per_s": pushed / summary["wall_s"],
              "loop_ticks_per_s": ticks / summary["wall_s"], "client_messages": c1["msgs"], "server_pushed": pushed,
              "compute_ms": summary["latency"]["compute"], "latency_ms": summary["latency"]["latency"],
@@ -158,3 +169,4 @@ def test_viewer_shows_both_figures_moving_in_chromium(fox_model_path, data_root,
     print(f"viewer artefacts in {tmp_path}: " + json.dumps({k: v for k, v in rates.items() if k != "pixels"}))
     assert pushed >= 0.8 * ticks  # the push thread keeps up with the 30 Hz output (a count, not a time)
     assert rates["client_messages_per_s"] >= 0.8 * rates["server_pushed_per_s"]  # the page gets every push
+    assert rates["client_drawn_fps"] >= 30, rates  # the issue's target: the page updates at >= 30 fps

@@ -155,7 +155,8 @@ class CreatureView:
                 used, inv = np.unique(faces.reshape(-1), return_inverse=True)
                 h = server.scene.add_mesh_simple(f"{name}/mesh{k}_{g}", verts[k][used] * self.scale,
                                                  inv.reshape(-1, 3), color=tuple(int(x) for x in pal[g]),
-                                                 side="double", opacity=None)
+                                                 side="double", opacity=None, material="toon3",
+                                                 cast_shadow=False, receive_shadow=False)
                 self.groups.append((k, used, h))
         seg = self._segments(world)
         self.bones = server.scene.add_line_segments(f"{name}/bones", seg, colors=np.broadcast_to(
@@ -296,6 +297,7 @@ class Viewer:
         s.initial_camera.look_at = (0.0, 0.65, 0.0)
         s.initial_camera.up = (0.0, 1.0, 0.0)
         s.gui.configure_theme(control_width="medium", show_logo=False)
+        _cheap_rendering(s)
         self.performer = PerformerView(s)
         self.creatures = [CreatureView(s, m, f"/creature{k}") for k, m in enumerate(self.models)]
         self.active = 0
@@ -359,6 +361,37 @@ class Viewer:
     def close(self) -> None:
         with contextlib.redirect_stdout(io.StringIO()):
             self.server.stop()
+
+
+#: Run by the page once its scene exists: hide viser's full-screen background-image plane, which
+#: it draws every frame (its shader discards every pixel while no background image is set; the
+#: viewer never sets one). The hooks are the ones viser exposes to its own browser tests.
+_HIDE_BACKGROUND_PLANE_JS = """
+const cpHideBackground = setInterval(() => {
+  const m = window.__viserMutable;
+  if (!m || !m.scene || !m.backgroundMaterial) return;
+  let found = false;
+  m.scene.traverse((o) => { if (o.material === m.backgroundMaterial) { o.visible = false; found = true; } });
+  if (found) clearInterval(cpHideBackground);
+}, 100);
+setTimeout(() => clearInterval(cpHideBackground), 60000);
+"""
+
+
+def _cheap_rendering(server) -> None:
+    """What the page draws per frame, made cheap enough for a browser without a GPU (headless
+    Chromium's software WebGL draws every pixel on the CPU): the default lights without shadows
+    (three cascaded shadow maps re-rendered each frame were most of a frame), no environment map
+    (image-based lighting), toon-shaded meshes (set per mesh), and viser's unused background
+    plane hidden. Measured in ``tests/outputs/test_viewer_browser.py`` (the README says how much)."""
+    server.scene.configure_default_lights(True, cast_shadow=False)
+    server.scene.configure_environment_map(None)
+    try:  # a private message of viser's (its plotly support uses it); without it the plane stays
+        from viser._messages import RunJavascriptMessage
+
+        server._websock_server.queue_message(RunJavascriptMessage(source=_HIDE_BACKGROUND_PLANE_JS))
+    except (ImportError, AttributeError):
+        pass
 
 
 def _free_port() -> int:
