@@ -19,9 +19,12 @@ import numpy as np
 import pytest
 
 REPO = Path(__file__).resolve().parents[2]
-#: Chromium flags known to work on this kind of machine (no GPU, closed network).
+#: Chromium flags known to work on this kind of machine (no GPU, closed network), and WebGL without
+#: multisampling: in software WebGL (SwiftShader) 4x MSAA multiplies the per-pixel work of every
+#: frame (measured: ~8 of ~18 ms of the GPU process's CPU per frame), which a GPU does in hardware.
 CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-                 "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+                 "--disable-background-networking", "--disable-component-update", "--disable-sync",
+                 "--webgl-antialiasing-mode=none"]
 #: Counts the browser's animation frames (websocket messages are counted by Playwright: viser's
 #: client reads its socket in a web worker).
 COUNTERS_JS = """
@@ -163,7 +166,7 @@ def test_viewer_shows_both_figures_moving_in_chromium(fox_model_path, data_root,
              "client_messages_per_s": (c1["msgs"] - c0["msgs"]) / dt, "client_animation_fps": (c1["raf"] - c0["raf"]) / dt,
              "client_kB_per_s": (c1["bytes"] - c0["bytes"]) / dt / 1e3, "server_pushed_per_s": pushed / summary["wall_s"],
              "loop_ticks_per_s": ticks / summary["wall_s"], "client_messages": c1["msgs"], "server_pushed": pushed,
-             "compute_ms": summary["latency"]["compute"], "latency_ms": summary["latency"]["latency"],
+             "compute_ms": summary["latency"]["compute"], "load_average_1min": os.getloadavg()[0], "latency_ms": summary["latency"]["latency"],
              "pixels": {"performer": perf_px, "fox": fox_px, "moved_left": moved_left, "moved_right": moved_right}}
     (tmp_path / "viewer_rates.json").write_text(json.dumps(rates, indent=1))
     print(f"viewer artefacts in {tmp_path}: " + json.dumps({k: v for k, v in rates.items() if k != "pixels"}))

@@ -53,6 +53,7 @@ PERFORMER_RGB = (44, 93, 138)
 #: Each figure's ground grid: its side and cell, metres (side + cell < the figures' distance).
 GRID_M = 1.9
 GRID_CELL_M = 0.25
+GRID_RGB = (165, 165, 165)
 _TORSO = PERFORMER_INDEX["torso"]
 _PERF_BONES = np.array([(j, p) for j, p in enumerate(PERFORMER_PARENTS) if p >= 0], dtype=np.int64)
 
@@ -162,8 +163,7 @@ class CreatureView:
         self.bones = server.scene.add_line_segments(f"{name}/bones", seg, colors=np.broadcast_to(
             MAPPING_RGB.astype(np.uint8), seg.shape).copy(), thickness=6.0,
             thickness_units="screen")
-        self.grid = server.scene.add_grid(f"{name}_grid", width=GRID_M, height=GRID_M, plane="xz", cell_size=GRID_CELL_M,
-                                          section_size=GRID_CELL_M, position=(CREATURE_X, 0.0, 0.0))
+        self.grid = ground_grid(server, f"{name}_grid", CREATURE_X)
         self.xray = False
 
     def _segments(self, world: np.ndarray) -> np.ndarray:
@@ -179,8 +179,11 @@ class CreatureView:
         self.grid.visible = visible
 
     def set_xray(self, on: bool) -> None:
+        """Translucent front faces (one pass: a translucent double-sided mesh is drawn twice), or
+        the opaque mesh, both sides."""
         self.xray = bool(on)
         for _, _, h in self.groups:
+            h.side = "front" if on else "double"
             h.opacity = 0.4 if on else None
 
     def draw(self, local_rotations: np.ndarray, local_translations: np.ndarray, root_position: np.ndarray,
@@ -216,6 +219,24 @@ class CreatureView:
         return _short(g), _short(m)
 
 
+def ground_grid(server, name: str, x: float):
+    """A figure's ground grid (side :data:`GRID_M`, cells :data:`GRID_CELL_M`, on y = 0 around
+    ``x``) as thin line segments: a few hundred pixels of lines, where viser's grid node shades
+    its whole plane, twice (a translucent double-sided plane), which cost as much as the creature
+    in software WebGL.
+
+    Returns
+    -------
+    viser LineSegmentsHandle
+    """
+    h = GRID_M / 2
+    ticks = np.unique(np.concatenate([np.arange(0.0, h + 1e-9, GRID_CELL_M), [h]]))
+    ticks = np.concatenate([-ticks[:0:-1], ticks])
+    seg = [((t, 0.0, -h), (t, 0.0, h)) for t in ticks] + [((-h, 0.0, t), (h, 0.0, t)) for t in ticks]
+    return server.scene.add_line_segments(name, np.asarray(seg, dtype=np.float32), colors=GRID_RGB, thickness=1.5,
+                                          thickness_units="screen", position=(x, 0.0, 0.0))
+
+
 def _grid_position(x: float, origin: np.ndarray) -> tuple[float, float, float]:
     """A figure's grid stays put in the figure's world, snapped to whole cells under the view,
     so it slides by the travel and never leaves its half."""
@@ -238,8 +259,7 @@ class PerformerView:
         self.lines = server.scene.add_line_segments("/performer/bones", seg, colors=PERFORMER_RGB, thickness=0.035)
         self.joints = server.scene.add_point_cloud("/performer/joints", np.zeros((15, 3), dtype=np.float32),
                                                    colors=PERFORMER_RGB, point_size=0.07, point_shape="circle")
-        self.grid = server.scene.add_grid("/performer_grid", width=GRID_M, height=GRID_M, plane="xz",
-                                          cell_size=GRID_CELL_M, section_size=GRID_CELL_M, position=(PERFORMER_X, 0.0, 0.0))
+        self.grid = ground_grid(server, "/performer_grid", PERFORMER_X)
 
     def draw(self, performer: np.ndarray, travel_origin: np.ndarray | None) -> None:
         p = np.asarray(performer, dtype=float)
