@@ -11,7 +11,7 @@ from creature_puppet.cli import main
 from creature_puppet.io.performer import read_performer
 from creature_puppet.io.sources import FileSource
 from creature_puppet.model import load_model
-from creature_puppet.outputs.viewer import joint_graph_weight, texture_face_colors
+from creature_puppet.outputs.viewer import GRID_CELL_M, GRID_M, ground_grid, joint_graph_weight, texture_face_colors
 from creature_puppet.outputs.viewer_live import ViewerSink
 from creature_puppet.outputs.viewer_replay import glb_frames, replay_frames
 from creature_puppet.runtime import Puppeteer, run_performance
@@ -76,6 +76,24 @@ def test_live_viewer_sink_keeps_up_and_the_loop_takes_its_controls(fox, data_roo
     assert 0 < at["ticks"] < summary["ticks"]
     assert p2.state is not None and p2.state.tick > 10  # p2 drove the rest of the session
     assert not sink._proc.is_alive()  # closed with the loop
+
+
+def test_the_ground_grid_is_square_cells_on_the_floor_around_its_figure():
+    import viser
+
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    try:
+        grid = ground_grid(server, "/g", 1.1)
+        seg = np.asarray(grid.points)  # (n, 2, 3): line segments
+    finally:
+        server.stop()
+    assert np.allclose(grid.position, (1.1, 0.0, 0.0))
+    assert np.all(seg[..., 1] == 0.0)  # on the floor
+    assert np.allclose(np.abs(seg[..., [0, 2]]).max(), GRID_M / 2)  # its side
+    along_x = seg[np.isclose(seg[:, 0, 2], seg[:, 1, 2])]  # lines along x, one per z
+    zs = np.sort(along_x[:, 0, 2])
+    assert np.allclose(np.diff(zs)[1:-1], GRID_CELL_M)  # whole cells inside, the border at the side
+    assert len(along_x) == len(seg) // 2 and np.allclose(zs, -zs[::-1])  # as many lines along z, centred
 
 
 def test_joint_weights_follow_the_dofs(fox):

@@ -1,7 +1,10 @@
 """The browser viewer of a running ``live`` session, seen in headless Chromium (Playwright):
 both figures are drawn in their halves, they move, the page receives the frames the server
-pushes, and its filter checkbox switches the loop's filter (shown back in the overlay). One live session fed by ``send`` at 120 Hz; the screenshots, the frame counts and the
-loop's latency summary are kept in the test's tmp directory (``viewer_*.png``, ``viewer_rates.json``)."""
+pushes and draws at >= 30 frames per second (its own counters, over a few seconds, in software
+WebGL without multisampling, 1280x720), and its filter checkbox switches the loop's filter
+(shown back in the overlay). One live session fed by ``send`` at 120 Hz; the screenshots, the
+frame counts and the loop's latency summary are kept in the test's tmp directory
+(``viewer_*.png``, ``viewer_rates.json``) and printed (``-s``)."""
 
 from __future__ import annotations
 
@@ -34,8 +37,8 @@ requestAnimationFrame(tick);
 """
 #: The page's own counters: animation frames, and the frames its three.js renderer drew
 #: (``WebGLRenderer.info``, which viser exposes to browser tests as ``__viserTestpoints``).
-READ_COUNTERS_JS = """() => ({raf: window.__cp.raf,
-  drawn: window.__viserTestpoints ? window.__viserTestpoints.rendererInfo.render.frame : -1})"""
+READ_COUNTERS_JS = """() => { const r = window.__viserTestpoints ? window.__viserTestpoints.rendererInfo.render : null;
+  return {raf: window.__cp.raf, drawn: r ? r.frame : -1, calls: r ? r.calls : -1}; }"""
 #: How long the frame rate is measured, seconds.
 FPS_WINDOW_S = 3.0
 
@@ -89,15 +92,15 @@ def test_viewer_shows_both_figures_moving_in_chromium(fox_model_path, data_root,
     send = None
     log: list[str] = []
     try:
-        udp = _wait_line(live, r"listening on udp://127\.0\.0\.1:(\d+)", log).group(1)
-        port = int(_wait_line(live, r"viewer on http://127\.0\.0\.1:(\d+)", log).group(1))
-        clip = data_root / "human/bandai/dataset-2_walk_active_002.bvh"
-        send = subprocess.Popen([sys.executable, "-m", "creature_puppet.cli", "send", str(clip), "--to",
-                                 f"udp://127.0.0.1:{udp}", "--rate", "120", "--loop", "--duration", "40"],
-                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
         with sync_playwright() as pw:
-            browser = pw.chromium.launch(executable_path=chromium, args=CHROMIUM_ARGS)
+            browser = pw.chromium.launch(executable_path=chromium, args=CHROMIUM_ARGS)  # while `live` starts
             try:
+                udp = _wait_line(live, r"listening on udp://127\.0\.0\.1:(\d+)", log).group(1)
+                port = int(_wait_line(live, r"viewer on http://127\.0\.0\.1:(\d+)", log).group(1))
+                clip = data_root / "human/bandai/dataset-2_walk_active_002.bvh"
+                send = subprocess.Popen([sys.executable, "-m", "creature_puppet.cli", "send", str(clip), "--to",
+                                         f"udp://127.0.0.1:{udp}", "--rate", "120", "--loop", "--duration", "40"],
+                                        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
                 page = browser.new_page(viewport={"width": 1280, "height": 720})
                 page.add_init_script(COUNTERS_JS)
                 ws = {"msgs": 0, "bytes": 0}
@@ -162,7 +165,7 @@ def test_viewer_shows_both_figures_moving_in_chromium(fox_model_path, data_root,
     # the page receives what the server pushes (websocket messages: one batched update per frame,
     # plus the overlay a few times a second) and draws it: frames per second from the page's counters
     dt = t1 - t0
-    rates = {"client_drawn_fps": (c1["drawn"] - c0["drawn"]) / dt,
+    rates = {"client_drawn_fps": (c1["drawn"] - c0["drawn"]) / dt, "draw_calls_per_frame": c1["calls"],
              "client_messages_per_s": (c1["msgs"] - c0["msgs"]) / dt, "client_animation_fps": (c1["raf"] - c0["raf"]) / dt,
              "client_kB_per_s": (c1["bytes"] - c0["bytes"]) / dt / 1e3, "server_pushed_per_s": pushed / summary["wall_s"],
              "loop_ticks_per_s": ticks / summary["wall_s"], "client_messages": c1["msgs"], "server_pushed": pushed,

@@ -23,6 +23,13 @@ in one batched message (``server.atomic()``): LIBRARIES.md measured CPU skinning
 vertex update at ~10x less than per-bone messages. The mesh faces, colours and grids are sent
 once.
 
+What the page draws per frame is kept cheap enough for a browser without a GPU (software WebGL
+shades every pixel on the CPU; ``tests/outputs/test_viewer_browser.py`` measures the frame rate
+in headless Chromium): toon-shaded meshes lit by viser's default lights without shadows and
+without an environment map, the x-ray mesh translucent in one pass (front faces), the grids as
+thin line segments, and viser's unused full-screen background plane hidden; about 14 draw calls
+a frame for the Fox (8 colour groups).
+
 The overlay (GUI panel) shows the recognised class and its probability, the graph vertex,
 the body parts driven by the cycle and by the mapping, input and output rates and the
 tick's latency (from the loop's ring); it is refreshed a few times a second. Controls:

@@ -239,8 +239,8 @@ def _viewer_process(models, port, slot_name, nj, nd, ctrl, ready, stop, max_hz, 
         stats = slot.view["stats"]
         filter_box = g.add_checkbox("One Euro filter", True, hint="the jitter filter on the incoming joints")
 
-        def on_filter(_e):
-            if bool(filter_box.value) != bool(stats[5]):  # a click, not the display following the loop
+        def on_filter(e):
+            if e.client is not None:  # a click on a page, not the display following the loop
                 ctrl.put(("filter", bool(filter_box.value)))
 
         filter_box.on_update(on_filter)
@@ -273,7 +273,8 @@ def _viewer_process(models, port, slot_name, nj, nd, ctrl, ready, stop, max_hz, 
                     pushed += 1
                     stats[i_pushed] = pushed
                     if t0 >= next_overlay:
-                        if filter_box.value != bool(stats[5]):
+                        # the box follows the loop's filter, but leaves a click a second to reach the loop
+                        if filter_box.value != bool(stats[5]) and time.time() - filter_box.update_timestamp > 1.0:
                             filter_box.value = bool(stats[5])
                         viewer.set_overlay(viewer.overlay_text(frame, _stats_text(stats, pushed)))
                         next_overlay = t0 + 1.0 / overlay_hz
