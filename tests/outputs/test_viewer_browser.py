@@ -50,6 +50,19 @@ def _chromium() -> str:
     return path
 
 
+def _on_one_core(chromium: str, tmp_path: Path) -> str:
+    """A launcher that confines Chromium (and so its GPU process, where SwiftShader draws) to one
+    core, the last: in software WebGL a page drawing 40-60 frames a second spreads over both
+    cores and took the live loop's CPU (compute p99 14-17 ms against 2-5 ms with it on one core,
+    measured at a load of 5-7), which a browser drawing on a GPU does not."""
+    core = max(os.sched_getaffinity(0))
+    launcher = tmp_path / "chromium-on-one-core"
+    launcher.write_text(f"#!{sys.executable}\nimport os, sys\nos.sched_setaffinity(0, {{{core}}})\n"
+                        f"os.execv({chromium!r}, [{chromium!r}, *sys.argv[1:]])\n")
+    launcher.chmod(0o755)
+    return str(launcher)
+
+
 def _wait_line(proc, pattern: str, lines: list[str], timeout_s: float = 60.0) -> re.Match:
     end = time.monotonic() + timeout_s
     rx = re.compile(pattern)
@@ -93,7 +106,8 @@ def test_viewer_shows_both_figures_moving_in_chromium(fox_model_path, data_root,
     log: list[str] = []
     try:
         with sync_playwright() as pw:
-            browser = pw.chromium.launch(executable_path=chromium, args=CHROMIUM_ARGS)  # while `live` starts
+            browser = pw.chromium.launch(executable_path=_on_one_core(chromium, tmp_path),
+                                         args=CHROMIUM_ARGS)  # while `live` starts
             try:
                 udp = _wait_line(live, r"listening on udp://127\.0\.0\.1:(\d+)", log).group(1)
                 port = int(_wait_line(live, r"viewer on http://127\.0\.0\.1:(\d+)", log).group(1))
