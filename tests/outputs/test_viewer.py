@@ -11,7 +11,13 @@ from creature_puppet.cli import main
 from creature_puppet.io.performer import read_performer
 from creature_puppet.io.sources import FileSource
 from creature_puppet.model import load_model
-from creature_puppet.outputs.viewer import GRID_CELL_M, GRID_M, ground_grid, joint_graph_weight, texture_face_colors
+from creature_puppet.outputs.viewer import (
+    GRID_CELL_M,
+    GRID_M,
+    ground_grid,
+    joint_graph_weight,
+    texture_face_colors,
+)
 from creature_puppet.outputs.viewer_live import ViewerSink
 from creature_puppet.outputs.viewer_replay import glb_frames, replay_frames
 from creature_puppet.runtime import Puppeteer, run_performance
