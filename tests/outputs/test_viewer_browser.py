@@ -1,7 +1,10 @@
 """The browser viewer of a running ``live`` session, seen in headless Chromium (Playwright):
 both figures are drawn in their halves, they move, the page receives the frames the server
-pushes, and its filter checkbox switches the loop's filter (shown back in the overlay). One live session fed by ``send`` at 120 Hz; the screenshots, the frame counts and the
-loop's latency summary are kept in the test's tmp directory (``viewer_*.png``, ``viewer_rates.json``)."""
+pushes and draws at >= 30 frames per second (its own counters, over a few seconds, in software
+WebGL without multisampling, 1280x720), and its filter checkbox switches the loop's filter
+(shown back in the overlay). One live session fed by ``send`` at 120 Hz; the screenshots, the
+frame counts and the loop's latency summary are kept in the test's tmp directory
+(``viewer_*.png``, ``viewer_rates.json``) and printed (``-s``)."""
 
 from __future__ import annotations
 
@@ -19,16 +22,25 @@ import numpy as np
 import pytest
 
 REPO = Path(__file__).resolve().parents[2]
-#: Chromium flags known to work on this kind of machine (no GPU, closed network).
+#: Chromium flags known to work on this kind of machine (no GPU, closed network), and WebGL without
+#: multisampling: in software WebGL (SwiftShader) 4x MSAA multiplies the per-pixel work of every
+#: frame (measured: ~8 of ~18 ms of the GPU process's CPU per frame), which a GPU does in hardware.
 CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-                 "--disable-background-networking", "--disable-component-update", "--disable-sync"]
-#: Counts the animation frames the page draws (websocket messages are counted by Playwright: viser's
+                 "--disable-background-networking", "--disable-component-update", "--disable-sync",
+                 "--webgl-antialiasing-mode=none"]
+#: Counts the browser's animation frames (websocket messages are counted by Playwright: viser's
 #: client reads its socket in a web worker).
 COUNTERS_JS = """
 window.__cp = {raf: 0};
 const tick = () => { window.__cp.raf += 1; requestAnimationFrame(tick); };
 requestAnimationFrame(tick);
 """
+#: The page's own counters: animation frames, and the frames its three.js renderer drew
+#: (``WebGLRenderer.info``, which viser exposes to browser tests as ``__viserTestpoints``).
+READ_COUNTERS_JS = """() => { const r = window.__viserTestpoints ? window.__viserTestpoints.rendererInfo.render : null;
+  return {raf: window.__cp.raf, drawn: r ? r.frame : -1, calls: r ? r.calls : -1}; }"""
+#: How long the frame rate is measured, seconds.
+FPS_WINDOW_S = 3.0
 
 
 def _chromium() -> str:
@@ -36,6 +48,19 @@ def _chromium() -> str:
     if not Path(path).is_file():
         pytest.fail("chromium is not installed: run `make test` (Debian: apt-get install chromium)")
     return path
+
+
+def _on_one_core(chromium: str, tmp_path: Path) -> str:
+    """A launcher that confines Chromium (and so its GPU process, where SwiftShader draws) to one
+    core, the last: in software WebGL a page drawing 40-60 frames a second spreads over both
+    cores and took the live loop's CPU (compute p99 14-17 ms against 2-5 ms with it on one core,
+    measured at a load of 5-7), which a browser drawing on a GPU does not."""
+    core = max(os.sched_getaffinity(0))
+    launcher = tmp_path / "chromium-on-one-core"
+    launcher.write_text(f"#!{sys.executable}\nimport os, sys\nos.sched_setaffinity(0, {{{core}}})\n"
+                        f"os.execv({chromium!r}, [{chromium!r}, *sys.argv[1:]])\n")
+    launcher.chmod(0o755)
+    return str(launcher)
 
 
 def _wait_line(proc, pattern: str, lines: list[str], timeout_s: float = 60.0) -> re.Match:
@@ -80,15 +105,16 @@ def test_viewer_shows_both_figures_moving_in_chromium(fox_model_path, data_root,
     send = None
     log: list[str] = []
     try:
-        udp = _wait_line(live, r"listening on udp://127\.0\.0\.1:(\d+)", log).group(1)
-        port = int(_wait_line(live, r"viewer on http://127\.0\.0\.1:(\d+)", log).group(1))
-        clip = data_root / "human/bandai/dataset-2_walk_active_002.bvh"
-        send = subprocess.Popen([sys.executable, "-m", "creature_puppet.cli", "send", str(clip), "--to",
-                                 f"udp://127.0.0.1:{udp}", "--rate", "120", "--loop", "--duration", "40"],
-                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
         with sync_playwright() as pw:
-            browser = pw.chromium.launch(executable_path=chromium, args=CHROMIUM_ARGS)
+            browser = pw.chromium.launch(executable_path=_on_one_core(chromium, tmp_path),
+                                         args=CHROMIUM_ARGS)  # while `live` starts
             try:
+                udp = _wait_line(live, r"listening on udp://127\.0\.0\.1:(\d+)", log).group(1)
+                port = int(_wait_line(live, r"viewer on http://127\.0\.0\.1:(\d+)", log).group(1))
+                clip = data_root / "human/bandai/dataset-2_walk_active_002.bvh"
+                send = subprocess.Popen([sys.executable, "-m", "creature_puppet.cli", "send", str(clip), "--to",
+                                         f"udp://127.0.0.1:{udp}", "--rate", "120", "--loop", "--duration", "40"],
+                                        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
                 page = browser.new_page(viewport={"width": 1280, "height": 720})
                 page.add_init_script(COUNTERS_JS)
                 ws = {"msgs": 0, "bytes": 0}
@@ -102,15 +128,19 @@ def test_viewer_shows_both_figures_moving_in_chromium(fox_model_path, data_root,
                 end = time.monotonic() + 30
                 while ws["msgs"] < 30 and time.monotonic() < end:
                     page.wait_for_timeout(100)
-                page.wait_for_timeout(7000)  # SwiftShader: the page draws at a few fps; let the scene settle
-                c0, t0 = {**ws, **page.evaluate("window.__cp")}, time.perf_counter()
+                # the scene is up once the page has drawn a second's worth of frames with the updates
+                # flowing (the first frames compile the shaders, at a few a second in software GL)
+                drawn = page.evaluate(READ_COUNTERS_JS)["drawn"]
+                page.wait_for_function(f"window.__viserTestpoints.rendererInfo.render.frame >= {drawn + 30}",
+                                       timeout=30_000)
+                c0, t0 = {**ws, **page.evaluate(READ_COUNTERS_JS)}, time.perf_counter()
+                page.wait_for_timeout(int(FPS_WINDOW_S * 1e3))
+                c1, t1 = {**ws, **page.evaluate(READ_COUNTERS_JS)}, time.perf_counter()
                 shot1 = tmp_path / "viewer_1.png"
                 page.screenshot(path=str(shot1))
                 page.wait_for_timeout(1500)
                 shot2 = tmp_path / "viewer_2.png"
                 page.screenshot(path=str(shot2))
-                page.wait_for_timeout(1000)
-                c1, t1 = {**ws, **page.evaluate("window.__cp")}, time.perf_counter()
                 # a control's round trip: page -> viewer process -> the loop's tick thread -> the overlay
                 overlay_before = page.get_by_text(re.compile(r"filter (on|off)$")).inner_text()
                 page.get_by_label("One Euro filter").click()
@@ -147,14 +177,16 @@ def test_viewer_shows_both_figures_moving_in_chromium(fox_model_path, data_root,
     moved_right = int((np.abs(a[scene, right].astype(int) - b[scene, right]).sum(axis=2) > 60).sum())
     assert moved_left > 50 and moved_right > 50, (moved_left, moved_right)
     # the page receives what the server pushes (websocket messages: one batched update per frame,
-    # plus the overlay a few times a second); the rates are written down, not asserted
+    # plus the overlay a few times a second) and draws it: frames per second from the page's counters
     dt = t1 - t0
-    rates = {"client_messages_per_s": (c1["msgs"] - c0["msgs"]) / dt, "client_animation_fps": (c1["raf"] - c0["raf"]) / dt,
+    rates = {"client_drawn_fps": (c1["drawn"] - c0["drawn"]) / dt, "draw_calls_per_frame": c1["calls"],
+             "client_messages_per_s": (c1["msgs"] - c0["msgs"]) / dt, "client_animation_fps": (c1["raf"] - c0["raf"]) / dt,
              "client_kB_per_s": (c1["bytes"] - c0["bytes"]) / dt / 1e3, "server_pushed_per_s": pushed / summary["wall_s"],
              "loop_ticks_per_s": ticks / summary["wall_s"], "client_messages": c1["msgs"], "server_pushed": pushed,
-             "compute_ms": summary["latency"]["compute"], "latency_ms": summary["latency"]["latency"],
+             "compute_ms": summary["latency"]["compute"], "load_average_1min": os.getloadavg()[0], "latency_ms": summary["latency"]["latency"],
              "pixels": {"performer": perf_px, "fox": fox_px, "moved_left": moved_left, "moved_right": moved_right}}
     (tmp_path / "viewer_rates.json").write_text(json.dumps(rates, indent=1))
     print(f"viewer artefacts in {tmp_path}: " + json.dumps({k: v for k, v in rates.items() if k != "pixels"}))
     assert pushed >= 0.8 * ticks  # the push thread keeps up with the 30 Hz output (a count, not a time)
     assert rates["client_messages_per_s"] >= 0.8 * rates["server_pushed_per_s"]  # the page gets every push
+    assert rates["client_drawn_fps"] >= 30, rates  # the issue's target: the page updates at >= 30 fps

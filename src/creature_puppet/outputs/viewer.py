@@ -23,6 +23,13 @@ in one batched message (``server.atomic()``): LIBRARIES.md measured CPU skinning
 vertex update at ~10x less than per-bone messages. The mesh faces, colours and grids are sent
 once.
 
+What the page draws per frame is kept cheap enough for a browser without a GPU (software WebGL
+shades every pixel on the CPU; ``tests/outputs/test_viewer_browser.py`` measures the frame rate
+in headless Chromium): toon-shaded meshes lit by viser's default lights without shadows and
+without an environment map, the x-ray mesh translucent in one pass (front faces), the grids as
+thin line segments, and viser's unused full-screen background plane hidden; about 14 draw calls
+a frame for the Fox (8 colour groups).
+
 The overlay (GUI panel) shows the recognised class and its probability, the graph vertex,
 the body parts driven by the cycle and by the mapping, input and output rates and the
 tick's latency (from the loop's ring); it is refreshed a few times a second. Controls:
@@ -53,6 +60,7 @@ PERFORMER_RGB = (44, 93, 138)
 #: Each figure's ground grid: its side and cell, metres (side + cell < the figures' distance).
 GRID_M = 1.9
 GRID_CELL_M = 0.25
+GRID_RGB = (165, 165, 165)
 _TORSO = PERFORMER_INDEX["torso"]
 _PERF_BONES = np.array([(j, p) for j, p in enumerate(PERFORMER_PARENTS) if p >= 0], dtype=np.int64)
 
@@ -155,14 +163,14 @@ class CreatureView:
                 used, inv = np.unique(faces.reshape(-1), return_inverse=True)
                 h = server.scene.add_mesh_simple(f"{name}/mesh{k}_{g}", verts[k][used] * self.scale,
                                                  inv.reshape(-1, 3), color=tuple(int(x) for x in pal[g]),
-                                                 side="double", opacity=None)
+                                                 side="double", opacity=None, material="toon3",
+                                                 cast_shadow=False, receive_shadow=False)
                 self.groups.append((k, used, h))
         seg = self._segments(world)
         self.bones = server.scene.add_line_segments(f"{name}/bones", seg, colors=np.broadcast_to(
             MAPPING_RGB.astype(np.uint8), seg.shape).copy(), thickness=6.0,
             thickness_units="screen")
-        self.grid = server.scene.add_grid(f"{name}_grid", width=GRID_M, height=GRID_M, plane="xz", cell_size=GRID_CELL_M,
-                                          section_size=GRID_CELL_M, position=(CREATURE_X, 0.0, 0.0))
+        self.grid = ground_grid(server, f"{name}_grid", CREATURE_X)
         self.xray = False
 
     def _segments(self, world: np.ndarray) -> np.ndarray:
@@ -178,8 +186,11 @@ class CreatureView:
         self.grid.visible = visible
 
     def set_xray(self, on: bool) -> None:
+        """Translucent front faces (one pass: a translucent double-sided mesh is drawn twice), or
+        the opaque mesh, both sides."""
         self.xray = bool(on)
         for _, _, h in self.groups:
+            h.side = "front" if on else "double"
             h.opacity = 0.4 if on else None
 
     def draw(self, local_rotations: np.ndarray, local_translations: np.ndarray, root_position: np.ndarray,
@@ -215,6 +226,24 @@ class CreatureView:
         return _short(g), _short(m)
 
 
+def ground_grid(server, name: str, x: float):
+    """A figure's ground grid (side :data:`GRID_M`, cells :data:`GRID_CELL_M`, on y = 0 around
+    ``x``) as thin line segments: a few hundred pixels of lines, where viser's grid node shades
+    its whole plane, twice (a translucent double-sided plane), which cost as much as the creature
+    in software WebGL.
+
+    Returns
+    -------
+    viser LineSegmentsHandle
+    """
+    h = GRID_M / 2
+    ticks = np.unique(np.concatenate([np.arange(0.0, h + 1e-9, GRID_CELL_M), [h]]))
+    ticks = np.concatenate([-ticks[:0:-1], ticks])
+    seg = [((t, 0.0, -h), (t, 0.0, h)) for t in ticks] + [((-h, 0.0, t), (h, 0.0, t)) for t in ticks]
+    return server.scene.add_line_segments(name, np.asarray(seg, dtype=np.float32), colors=GRID_RGB, thickness=1.5,
+                                          thickness_units="screen", position=(x, 0.0, 0.0))
+
+
 def _grid_position(x: float, origin: np.ndarray) -> tuple[float, float, float]:
     """A figure's grid stays put in the figure's world, snapped to whole cells under the view,
     so it slides by the travel and never leaves its half."""
@@ -237,8 +266,7 @@ class PerformerView:
         self.lines = server.scene.add_line_segments("/performer/bones", seg, colors=PERFORMER_RGB, thickness=0.035)
         self.joints = server.scene.add_point_cloud("/performer/joints", np.zeros((15, 3), dtype=np.float32),
                                                    colors=PERFORMER_RGB, point_size=0.07, point_shape="circle")
-        self.grid = server.scene.add_grid("/performer_grid", width=GRID_M, height=GRID_M, plane="xz",
-                                          cell_size=GRID_CELL_M, section_size=GRID_CELL_M, position=(PERFORMER_X, 0.0, 0.0))
+        self.grid = ground_grid(server, "/performer_grid", PERFORMER_X)
 
     def draw(self, performer: np.ndarray, travel_origin: np.ndarray | None) -> None:
         p = np.asarray(performer, dtype=float)
@@ -296,6 +324,7 @@ class Viewer:
         s.initial_camera.look_at = (0.0, 0.65, 0.0)
         s.initial_camera.up = (0.0, 1.0, 0.0)
         s.gui.configure_theme(control_width="medium", show_logo=False)
+        _cheap_rendering(s)
         self.performer = PerformerView(s)
         self.creatures = [CreatureView(s, m, f"/creature{k}") for k, m in enumerate(self.models)]
         self.active = 0
@@ -359,6 +388,37 @@ class Viewer:
     def close(self) -> None:
         with contextlib.redirect_stdout(io.StringIO()):
             self.server.stop()
+
+
+#: Run by the page once its scene exists: hide viser's full-screen background-image plane, which
+#: it draws every frame (its shader discards every pixel while no background image is set; the
+#: viewer never sets one). The hooks are the ones viser exposes to its own browser tests.
+_HIDE_BACKGROUND_PLANE_JS = """
+const cpHideBackground = setInterval(() => {
+  const m = window.__viserMutable;
+  if (!m || !m.scene || !m.backgroundMaterial) return;
+  let found = false;
+  m.scene.traverse((o) => { if (o.material === m.backgroundMaterial) { o.visible = false; found = true; } });
+  if (found) clearInterval(cpHideBackground);
+}, 100);
+setTimeout(() => clearInterval(cpHideBackground), 60000);
+"""
+
+
+def _cheap_rendering(server) -> None:
+    """What the page draws per frame, made cheap enough for a browser without a GPU (headless
+    Chromium's software WebGL draws every pixel on the CPU): the default lights without shadows
+    (three cascaded shadow maps re-rendered each frame were most of a frame), no environment map
+    (image-based lighting), toon-shaded meshes (set per mesh), and viser's unused background
+    plane hidden. Measured in ``tests/outputs/test_viewer_browser.py`` (the README says how much)."""
+    server.scene.configure_default_lights(True, cast_shadow=False)
+    server.scene.configure_environment_map(None)
+    try:  # a private message of viser's (its plotly support uses it); without it the plane stays
+        from viser._messages import RunJavascriptMessage
+
+        server._websock_server.queue_message(RunJavascriptMessage(source=_HIDE_BACKGROUND_PLANE_JS))
+    except (ImportError, AttributeError):
+        pass
 
 
 def _free_port() -> int:
