@@ -1,6 +1,7 @@
 """The viewer's cost to the live loop: `send` at 120 Hz into `live FOX --source udp://127.0.0.1:0`
 three ways, one after the other: no viewer, `--viewer` with no page open, and `--viewer` with a
-headless Chromium page open (SwiftShader). Prints the loop's compute latency (frame picked up ->
+headless Chromium page open (SwiftShader, with the browser test's flags: no multisampling, the
+browser confined to one core). Prints the loop's compute latency (frame picked up ->
 runtime state ready) and latency (arrival -> last sink handed its packet), median / p99 / max,
 the viewer's push rate and the page's websocket message and animation-frame rates.
 
@@ -10,6 +11,7 @@ Targets (issue 14): compute median <= 2 ms and p99 <= 5 ms with the viewer; the 
 the scheduler: compare the three runs, and `uptime`.
 """
 
+import importlib.util
 import json
 import os
 import re
@@ -26,8 +28,11 @@ from creature_puppet.train import train
 
 REPO = Path(__file__).resolve().parents[1]
 CLIP = "human/bandai/dataset-2_walk_active_002.bvh"
-CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-                 "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+# the browser as the browser test runs it (its flags, no multisampling, confined to one core)
+_spec = importlib.util.spec_from_file_location("_viewer_browser_test", REPO / "tests" / "outputs" / "test_viewer_browser.py")
+_browser_test = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(_browser_test)
+CHROMIUM_ARGS = _browser_test.CHROMIUM_ARGS
 
 
 @pytest.fixture(scope="module")
@@ -68,7 +73,8 @@ def test_viewer_live_latency(mode, fox, data_root, tmp_path):
             from playwright.sync_api import sync_playwright
 
             with sync_playwright() as pw:
-                browser = pw.chromium.launch(executable_path="/usr/bin/chromium", args=CHROMIUM_ARGS)
+                browser = pw.chromium.launch(executable_path=_browser_test.chromium_on_one_core("/usr/bin/chromium", tmp_path),
+                                             args=CHROMIUM_ARGS)
                 pg = browser.new_page(viewport={"width": 1280, "height": 720})
                 pg.add_init_script("window.__raf = 0; const f = () => { window.__raf++; requestAnimationFrame(f); };"
                                    " requestAnimationFrame(f);")

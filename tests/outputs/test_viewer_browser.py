@@ -50,7 +50,7 @@ def _chromium() -> str:
     return path
 
 
-def _on_one_core(chromium: str, tmp_path: Path) -> str:
+def chromium_on_one_core(chromium: str, tmp_path: Path) -> str:
     """A launcher that confines Chromium (and so its GPU process, where SwiftShader draws) to one
     core, the last: in software WebGL a page drawing 40-60 frames a second spreads over both
     cores and took the live loop's CPU (compute p99 14-17 ms against 2-5 ms with it on one core,
@@ -106,7 +106,7 @@ def test_viewer_shows_both_figures_moving_in_chromium(fox_model_path, data_root,
     log: list[str] = []
     try:
         with sync_playwright() as pw:
-            browser = pw.chromium.launch(executable_path=_on_one_core(chromium, tmp_path),
+            browser = pw.chromium.launch(executable_path=chromium_on_one_core(chromium, tmp_path),
                                          args=CHROMIUM_ARGS)  # while `live` starts
             try:
                 udp = _wait_line(live, r"listening on udp://127\.0\.0\.1:(\d+)", log).group(1)
