@@ -28,7 +28,7 @@ from creature_puppet.train import train
 
 REPO = Path(__file__).resolve().parents[1]
 CLIP = "human/bandai/dataset-2_walk_active_002.bvh"
-# the browser as the browser test runs it (its flags, no multisampling, confined to one core)
+# the browser as the browser test starts it (its flags, no multisampling), but confined to one core
 _spec = importlib.util.spec_from_file_location("_viewer_browser_test", REPO / "tests" / "outputs" / "test_viewer_browser.py")
 _browser_test = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(_browser_test)
@@ -73,7 +73,7 @@ def test_viewer_live_latency(mode, fox, data_root, tmp_path):
             from playwright.sync_api import sync_playwright
 
             with sync_playwright() as pw:
-                browser = pw.chromium.launch(executable_path=_browser_test.chromium_on_one_core("/usr/bin/chromium", tmp_path),
+                browser = pw.chromium.launch(executable_path=_browser_test.chromium_launcher("/usr/bin/chromium", tmp_path, one_core=True),
                                              args=CHROMIUM_ARGS)
                 pg = browser.new_page(viewport={"width": 1280, "height": 720})
                 pg.add_init_script("window.__raf = 0; const f = () => { window.__raf++; requestAnimationFrame(f); };"

@@ -50,14 +50,23 @@ def _chromium() -> str:
     return path
 
 
-def chromium_on_one_core(chromium: str, tmp_path: Path) -> str:
-    """A launcher that confines Chromium (and so its GPU process, where SwiftShader draws) to one
-    core, the last: in software WebGL a page drawing 40-60 frames a second spreads over both
-    cores and took the live loop's CPU (compute p99 14-17 ms against 2-5 ms with it on one core,
-    measured at a load of 5-7), which a browser drawing on a GPU does not."""
-    core = max(os.sched_getaffinity(0))
-    launcher = tmp_path / "chromium-on-one-core"
-    launcher.write_text(f"#!{sys.executable}\nimport os, sys\nos.sched_setaffinity(0, {{{core}}})\n"
+def chromium_launcher(chromium: str, tmp_path: Path, *, one_core: bool) -> str:
+    """A launcher that starts Chromium at a raised priority (nice -10, when allowed: as root) and,
+    with ``one_core``, confined to the last core. In software WebGL the browser's GPU process
+    does on the CPU what a GPU does beside it, so on this 2-core machine it competes with
+    everything else:
+
+    - this test gives it priority over the other test workers, so that the drawn rate measures
+      the page (measured with two busy processes beside it: 47 fps on both cores at nice -10,
+      26 on one core at nice -10, 2.5 on one core at nice 0);
+    - the viewer benchmark (benchmarks/test_viewer_bench.py) confines it to one core, so that
+      the live loop's latency is measured beside a browser that leaves it a core (a page drawing
+      40-60 frames a second on both cores took the loop's CPU: compute p99 14-17 ms against 2-5
+      ms on one core, measured at a load of 5-7)."""
+    launcher = tmp_path / "chromium-launcher"
+    pin = f"os.sched_setaffinity(0, {{{max(os.sched_getaffinity(0))}}})\n" if one_core else ""
+    launcher.write_text(f"#!{sys.executable}\nimport os, sys\n{pin}"
+                        "try:\n    os.setpriority(os.PRIO_PROCESS, 0, -10)\nexcept OSError:\n    pass\n"
                         f"os.execv({chromium!r}, [{chromium!r}, *sys.argv[1:]])\n")
     launcher.chmod(0o755)
     return str(launcher)
@@ -106,7 +115,7 @@ def test_viewer_shows_both_figures_moving_in_chromium(fox_model_path, data_root,
     log: list[str] = []
     try:
         with sync_playwright() as pw:
-            browser = pw.chromium.launch(executable_path=chromium_on_one_core(chromium, tmp_path),
+            browser = pw.chromium.launch(executable_path=chromium_launcher(chromium, tmp_path, one_core=False),
                                          args=CHROMIUM_ARGS)  # while `live` starts
             try:
                 udp = _wait_line(live, r"listening on udp://127\.0\.0\.1:(\d+)", log).group(1)
