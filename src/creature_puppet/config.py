@@ -124,6 +124,14 @@ class Parameters:
     cycle_anchor: float = 1.0
     """cycle correction: weight (relative to the cycle samples) of keeping the correction at zero
     on the performer's non-cyclic range clips"""
+    cycle_pool: str = "locomotion"
+    """cycle correction: the features it may use, ``"locomotion"`` (the smooth base features of
+    the legs and pelvis, for every active DOF) or ``"tagged"`` (each cyclic DOF's own smooth
+    candidates)"""
+    cycle_step_ratio: float = 0.2
+    """cycle correction: on the non-cyclic range clips (99.9th percentile) the corrected DOF
+    steps per frame at most this times its largest designed step; a faster correction is scaled
+    down (0: no bound)"""
     line_fit: str = "minmax"
     """each candidate's line: ``"minmax"`` through the min, max and mean points (the thesis) and
     the key poses, or ``"pairs"``: weighted least squares over every data pair of the QP (with its
@@ -333,6 +341,10 @@ def _parameters(table: dict, path: Path, where: str = "parameters.") -> Paramete
         elif f.name == "line_fit":
             if v not in ("minmax", "pairs"):
                 raise InputError(f"must be \"minmax\" or \"pairs\", got {v!r}", path, field=key)
+            kwargs[f.name] = v
+        elif f.name == "cycle_pool":
+            if v not in ("locomotion", "tagged"):
+                raise InputError(f"must be \"locomotion\" or \"tagged\", got {v!r}", path, field=key)
             kwargs[f.name] = v
         elif f.name == "mapper":
             if v not in ("feature", "svr"):

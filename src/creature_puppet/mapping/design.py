@@ -80,18 +80,34 @@ def joint_markers(design: DesignData) -> list[tuple[str, ...]]:
     return out
 
 
-def _phase_shift(Xc: np.ndarray, Yc: np.ndarray, cols: np.ndarray, dofs: np.ndarray) -> int:
-    """Cyclic shift s (samples) of the performer cycle that best explains the character cycle:
-    maximises, over the moving DOFs, the best absolute correlation with a tagged column."""
-    if dofs.size == 0 or cols.size == 0:
-        return 0
-    X = Xc[:, cols]
-    X = (X - X.mean(0)) / np.maximum(X.std(0), 1e-12)
-    Y = Yc[:, dofs]
-    Y = (Y - Y.mean(0)) / np.maximum(Y.std(0), 1e-12)
-    K = X.shape[0]
-    scores = [np.abs(np.roll(X, -s, axis=0).T @ Y / K).max(axis=0).sum() for s in range(K)]
-    return int(np.argmax(scores))
+def phase_shift_scores(Xc: np.ndarray, Yc: np.ndarray, dof_columns: list[np.ndarray],
+                       agreement: list[np.ndarray] | None = None) -> np.ndarray:
+    """Score of each cyclic shift s (samples) of a performer cycle against a character cycle:
+    summed over the moving DOFs, the best correlation of ``Yc[:, i]`` with one of its own columns
+    ``dof_columns[i]`` of ``np.roll(Xc, -s)``, times ``agreement[i]`` (per column, in [-1, 1]:
+    the cosine between the feature's axis and the DOF's direction of motion), or its absolute
+    value without ``agreement``; shape (K,).
+
+    Xc : (K, n_features) performer phase samples; Yc : (K, n_moving) the moving DOFs' phase
+    samples; dof_columns : per moving DOF, its tagged feature columns (int arrays).
+    """
+    K = Xc.shape[0]
+    X = (Xc - Xc.mean(0)) / np.maximum(Xc.std(0), 1e-12)
+    Y = (Yc - Yc.mean(0)) / np.maximum(Yc.std(0), 1e-12)
+    # circular cross-correlation of every (column, DOF) pair at every shift, by FFT
+    FX = np.fft.rfft(X, axis=0)
+    FY = np.fft.rfft(Y, axis=0)
+    scores = np.zeros(K)
+    for i, cols in enumerate(dof_columns):
+        if cols.size == 0:
+            continue
+        # corr[s, j] = sum_k X[(k + s) % K, j] Y[k, i] / K
+        corr = np.fft.irfft(FX[:, cols] * np.conj(FY[:, i:i + 1]), n=K, axis=0) / K
+        if agreement is None:
+            scores += np.abs(corr).max(axis=1)
+        else:
+            scores += (corr * agreement[i]).max(axis=1)
+    return scores
 
 
 def character_cycle(design: DesignData, pair, char_motion, n_samples: int) -> tuple[np.ndarray, float]:
@@ -207,6 +223,7 @@ def build_mapping_inputs(design: DesignData, params: Parameters | None = None,
         cyc_feats.append((cyc, Xf, train, test, keep))
     X_clips = [performer_features(m, fspec, fps) for m in design.performer_range]
     X_anchor = np.concatenate(X_clips) if X_clips else None
+    X_anchor_step = np.concatenate([np.diff(x, axis=0) for x in X_clips if x.shape[0] > 1]) if X_clips else None
     for _, Xf, _, _, keep in cyc_feats:  # the frames kept, as contiguous pieces
         edges = np.flatnonzero(np.diff(np.concatenate([[0], keep.astype(np.int8), [0]])))
         X_clips += [Xf[a:b] for a, b in zip(edges[::2], edges[1::2], strict=True)]
@@ -228,14 +245,26 @@ def build_mapping_inputs(design: DesignData, params: Parameters | None = None,
     candidates = [by_markers[markers[int(j)]] for j in table.joints]
 
     cycles, held, shifts, periods, cperiods = [], [], {}, {}, {}
-    base_cols = np.flatnonzero([("(" not in n) and (".root_pos." in n or ".disp_parent." in n) for n in fspec.names])
+    base = np.array([("(" not in n) and (".root_pos." in n or ".disp_parent." in n) for n in fspec.names])
+    dof_dirs = dof_directions(sk, table)
+    folded = []
     for (pair, char_motion, perf), (cyc, Xf, train, test, _) in zip(design.cyclic, cyc_feats, strict=True):
-        Xc = fold_cycles(cyc, Xf, K, train)
         Yc, cperiods[pair.name] = character_cycle(design, pair, char_motion, K)
+        folded.append((fold_cycles(cyc, Xf, K, train), Yc))
+    # one shift per cyclic motion: every clip of it has phase 0 at the performer's left heel
+    # strike and pairs with the same character cycle, so its clips share the shift; each moving
+    # DOF scores against its own tagged columns, signed by how the feature's axis agrees with the
+    # DOF's direction of motion (a left leg follows the left foot, not the right half a cycle on)
+    score: dict[str, np.ndarray] = {}
+    for (pair, _, _), (Xc, Yc) in zip(design.cyclic, folded, strict=True):
         moving = np.flatnonzero(table.active & (np.ptp(Yc, axis=0) > 0.02 * np.maximum(y_max - y_min, 1e-12)))
-        tagged_cols = np.unique(np.concatenate([candidates[i] for i in moving])) if moving.size else np.array([], int)
-        cols = np.intersect1d(tagged_cols, base_cols)
-        s = _phase_shift(Xc, Yc, cols, moving)
+        own = [candidates[i][base[candidates[i]]] for i in moving]
+        agree = [fspec.directions[c] @ dof_dirs[i] for c, i in zip(own, moving, strict=True)]
+        sc = phase_shift_scores(Xc, Yc[:, moving], own, agree)
+        score[pair.name] = score.get(pair.name, 0.0) + sc
+    class_shift = {name: int(np.argmax(sc)) for name, sc in score.items()}
+    for (pair, _, perf), (cyc, Xf, train, test, _), (Xc, Yc) in zip(design.cyclic, cyc_feats, folded, strict=True):
+        s = class_shift[pair.name]
         label = f"{pair.name}:{perf.name}"
         shifts[label] = s
         periods[label] = cyc.period_s
@@ -253,7 +282,7 @@ def build_mapping_inputs(design: DesignData, params: Parameters | None = None,
         active=table.active,
         candidates=candidates,
         feature_directions=fspec.directions,
-        dof_directions=dof_directions(sk, table),
+        dof_directions=dof_dirs,
         cycles=tuple(cycles),
         feature_names=fspec.names,
         dof_names=table.names,
@@ -264,6 +293,7 @@ def build_mapping_inputs(design: DesignData, params: Parameters | None = None,
         X_step=X_step,
         dof_step_limits=designed_dof_steps(design),
         X_anchor=X_anchor,
+        X_anchor_step=X_anchor_step,
     )
     return MappingDesign(inputs, fspec, shifts, periods, cperiods, tuple(held))
 
@@ -289,4 +319,5 @@ __all__ = [
     "joint_markers",
     "key_pose_rows",
     "performer_features",
+    "phase_shift_scores",
 ]

@@ -32,6 +32,11 @@ import scipy.sparse as sp
 from ..config import Parameters
 
 
+#: Performer markers whose features feed the cycle correction's ``"locomotion"`` pool (the legs
+#: and pelvis, as the recogniser's: SPEC section 5).
+LOCOMOTION_MARKERS: tuple[str, ...] = ("torso", "l_hip", "l_knee", "l_foot", "r_hip", "r_knee", "r_foot")
+
+
 @dataclass(frozen=True)
 class CyclePair:
     """Phase-aligned samples of one cyclic motion.
@@ -101,6 +106,7 @@ class MappingInputs:
     X_step: np.ndarray | None = None
     dof_step_limits: np.ndarray | None = None
     X_anchor: np.ndarray | None = None
+    X_anchor_step: np.ndarray | None = None
 
 
 @dataclass(frozen=True)
@@ -402,21 +408,26 @@ def solve_simplex_qp(F: np.ndarray, y: np.ndarray, w: np.ndarray, S: np.ndarray 
 
 
 def _cycle_correction(inputs: MappingInputs, params: Parameters, i: int, cand: np.ndarray, e_hf: np.ndarray,
-                      used: np.ndarray, slope: np.ndarray, intercept: float, x_mean: np.ndarray, sigma: np.ndarray
+                      used: np.ndarray, slope: np.ndarray, intercept: float, x_mean: np.ndarray, sigma: np.ndarray,
+                      steps: np.ndarray | None = None, bound: float = 0.0, pool: np.ndarray | None = None
                       ) -> tuple[np.ndarray, np.ndarray, float]:
     """Add to DOF ``i``'s combination a ridge regression of its residual on the paired cycles.
 
-    The ``params.cycle_features`` smooth candidates (E_HF <= 1) most correlated with the residual
-    over the pooled cycle samples, standardised by the performer's range data, fit that residual
-    (ridge ``params.cycle_ridge`` times the sample count) while their contribution is pulled to
-    zero on the non-cyclic range data (``X_anchor``, weight ``params.cycle_anchor`` relative to
-    the cycle samples): the thesis's combination keeps the non-cyclic poses, the correction adds
-    the cycles' own shape. Returns the columns, slopes and intercept of the corrected row.
+    Of the feature columns ``pool`` (default: the DOF's candidates ``cand`` with E_HF <= 1), the
+    ``params.cycle_features`` most correlated with the residual over the pooled cycle samples,
+    standardised by the performer's range data, fit that residual (ridge ``params.cycle_ridge``
+    times the sample count) while their contribution is pulled to zero on the non-cyclic range
+    data (``X_anchor``, weight ``params.cycle_anchor`` relative to the cycle samples). If the
+    corrected row then steps faster than ``bound`` (DOF units) over ``steps`` (n_step,
+    n_features: frame-to-frame differences of the non-cyclic range clips, 99.9th percentile),
+    the correction is scaled down until it does not: the hybrid drives the DOFs from the mapping
+    in non-cyclic motion. The thesis's combination keeps the non-cyclic poses, the correction
+    adds the cycles' own shape. Returns the columns, slopes and intercept of the corrected row.
     """
     Xc = np.vstack([c.X for c in inputs.cycles])
     yc = np.concatenate([c.Y[:, i] for c in inputs.cycles])
     r = yc - (Xc[:, used] @ slope + intercept)
-    pool = cand[e_hf <= 1.0]
+    pool = cand[e_hf <= 1.0] if pool is None else pool
     if pool.size == 0 or not np.any(np.abs(r) > 1e-12):
         return used, slope, intercept
     mu, sd = x_mean[pool], np.maximum(sigma[pool], 1e-12)
@@ -430,17 +441,40 @@ def _cycle_correction(inputs: MappingInputs, params: Parameters, i: int, cand: n
     reg = params.cycle_ridge * n * np.eye(top.size + 1)
     reg[-1, -1] = 1e-9 * n
     G = Zt.T @ Zt + reg
+    rhs = Zt.T @ r
     anchor = inputs.X_anchor
     if anchor is not None and len(anchor) and params.cycle_anchor > 0:
         Za = np.hstack([(anchor[:, cols] - mu[top]) / sd[top], np.ones((anchor.shape[0], 1))])
         G += params.cycle_anchor * n / Za.shape[0] * (Za.T @ Za)
-    w = np.linalg.solve(G, Zt.T @ r)
+    w = np.linalg.solve(G, rhs)
+    if steps is not None and len(steps) > 0 and bound > 0:
+        s0 = steps[:, used] @ slope  # the combination's own steps
+        add_steps = (steps[:, cols] / sd[top]) @ w[:-1]
+        if np.percentile(np.abs(s0 + add_steps), 99.9) > bound:
+            lo, hi = 0.0, 1.0
+            for _ in range(20):  # bisection: the largest share of the correction within the bound
+                mid = 0.5 * (lo + hi)
+                lo, hi = (mid, hi) if np.percentile(np.abs(s0 + mid * add_steps), 99.9) <= bound else (lo, mid)
+            w[:-1] *= lo
+            w[-1] = float(np.mean(r - Zt[:, :-1] @ w[:-1]))
     add = w[:-1] / sd[top]
     merged = dict(zip(used.tolist(), slope.tolist(), strict=True))
     for c, v in zip(cols.tolist(), add.tolist(), strict=True):
         merged[c] = merged.get(c, 0.0) + v
     keys = np.array(sorted(merged), dtype=np.int64)
     return keys, np.array([merged[k] for k in keys.tolist()]), intercept + float(w[-1] - mu[top] / sd[top] @ w[:-1])
+
+
+def locomotion_columns(feature_names, e_hf: np.ndarray, sigma: np.ndarray, x_mean: np.ndarray,
+                       min_variation: float, markers: tuple[str, ...] = LOCOMOTION_MARKERS) -> np.ndarray:
+    """Columns of the cycle correction's ``"locomotion"`` pool: the base (non-kernel) features of
+    the ``markers`` (legs and pelvis) that are smooth (E_HF <= 1) and vary (standard deviation
+    above ``min_variation`` times the mean magnitude); shape (n,), int. A walk's shape is read
+    from the legs, which a wave or a raised arm leaves still, so the correction stays quiet in the
+    non-cyclic motions the hybrid maps."""
+    return np.array([c for c, name in enumerate(feature_names)
+                     if "(" not in name and name.split(".")[0] in markers and e_hf[c] <= 1.0
+                     and sigma[c] > min_variation * abs(x_mean[c])], dtype=np.int64)
 
 
 def design_feature_mapping(inputs: MappingInputs, params: Parameters | None = None) -> PoseMapping:
@@ -470,6 +504,10 @@ def design_feature_mapping(inputs: MappingInputs, params: Parameters | None = No
     acc = None if inputs.X_accel is None or len(inputs.X_accel) == 0 else np.asarray(inputs.X_accel, float)
     e_hf_all = error_hf(acc, sigma_all)
     steps = None if inputs.X_step is None or len(inputs.X_step) == 0 else np.asarray(inputs.X_step, float)
+    loco_pool = None
+    if params.cycle_pool == "locomotion":
+        loco_pool = locomotion_columns(inputs.feature_names, e_hf_all, sigma_all, x_mean_all,
+                                       params.min_feature_variation)
     rows, cols, vals = [], [], []
     b_out = np.array(inputs.y_mean, dtype=float)
     diags: dict[int, DofDiagnostics] = {}
@@ -557,9 +595,13 @@ def design_feature_mapping(inputs: MappingInputs, params: Parameters | None = No
                 intercept += (1.0 - gain) * centre
                 slope = slope * gain
         used = kc[nz]
-        if moving and params.cycle_features > 0:
+        if inputs.cycles and params.cycle_features > 0 and (moving or params.cycle_pool == "locomotion"):
+            cbound = 0.0
+            if inputs.dof_step_limits is not None and params.cycle_step_ratio > 0:
+                cbound = params.cycle_step_ratio * float(inputs.dof_step_limits[i])
             used, slope, intercept = _cycle_correction(inputs, params, i, cand, e_hf, used, slope, intercept,
-                                                       x_mean_all, sigma_all)
+                                                       x_mean_all, sigma_all, inputs.X_anchor_step, cbound,
+                                                       loco_pool)
         rows.extend([i] * int(used.size))
         cols.extend(used.tolist())
         vals.extend(slope.tolist())
