@@ -150,13 +150,38 @@ def test_quality_figures_are_reported(robot):
     assert "arms up" in text and "walk:" in text
 
 
+def test_phase_shift_is_one_per_motion_and_stable_across_folds(fox):
+    # every clip of a motion has phase 0 at the performer's left heel strike: its clips share one
+    # shift, and leaving half the cycles out moves it by a sample or two, not half a cycle (the
+    # old estimate: walk 15 / 23 / 16, the two runs 20 and 18, fold 0 20 and 2)
+    design, _, md = fox
+    K = design.spec.parameters.phase_samples
+    runs = {v for k, v in md.phase_shifts.items() if k.startswith("run:")}
+    assert len(runs) == 1
+    for k in range(2):
+        fold = build_mapping_inputs(design, hold_out=(k, 2)).phase_shifts
+        for name, s in fold.items():
+            d = abs(s - md.phase_shifts[name]) % K
+            assert min(d, K - d) <= 2, (name, s, md.phase_shifts[name])  # measured: at most 1
+
+
 def test_cycle_correction_fits_held_out_cycles_better(fox):
     # the option trades smoothness for the cycles' shape (docs/spec.md); off by default
     import dataclasses
 
-    design = fox[0]
+    from creature_puppet.mapping.feature_mapping import design_feature_mapping
+
+    design, mapping, md = fox
     base = held_out_cycle_errors(design)
-    params = dataclasses.replace(design.spec.parameters, cycle_features=40, cycle_ridge=0.03, cycle_anchor=0.3)
+    params = dataclasses.replace(design.spec.parameters, cycle_features=40, cycle_ridge=0.03, cycle_anchor=0.3,
+                                 cycle_step_ratio=0.3)
     corrected = held_out_cycle_errors(design, params)
-    walk = next(k for k in base if k.startswith("walk:"))
-    assert corrected[walk]["ratio"] < 0.75 < base[walk]["ratio"]  # measured 0.57 vs 0.92
+    for name, v in base.items():  # measured: walk 0.96 -> 0.55, runs 0.89 -> 0.49 and 0.47
+        assert corrected[name]["ratio"] < 0.7 < 0.85 < v["ratio"], name
+    # the correction is step-bounded on the non-cyclic range clips (the mix's own steps kept)
+    fast = design_feature_mapping(md.inputs, params)
+    steps, limits = md.inputs.X_anchor_step, md.inputs.dof_step_limits
+    for i in mapping.diagnostics:
+        was = np.percentile(np.abs(steps @ mapping.A.getrow(i).toarray().ravel()), 99.9)
+        now = np.percentile(np.abs(steps @ fast.A.getrow(i).toarray().ravel()), 99.9)
+        assert now <= max(0.3 * limits[i], was) * 1.01 + 1e-12, design.table.names[i]
