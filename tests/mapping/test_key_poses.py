@@ -176,12 +176,16 @@ def test_cycle_correction_fits_held_out_cycles_better(fox):
     params = dataclasses.replace(design.spec.parameters, cycle_features=40, cycle_ridge=0.03, cycle_anchor=0.3,
                                  cycle_step_ratio=0.3)
     corrected = held_out_cycle_errors(design, params)
-    for name, v in base.items():  # measured: walk 0.96 -> 0.55, runs 0.89 -> 0.49 and 0.47
+    for name, v in base.items():  # measured: walk 0.96 -> 0.58, runs 0.89 -> 0.43 and 0.42
         assert corrected[name]["ratio"] < 0.7 < 0.85 < v["ratio"], name
-    # the correction is step-bounded on the non-cyclic range clips (the mix's own steps kept)
+    # the correction is step-bounded where the hybrid maps the DOF: the non-cyclic range clips and
+    # the paired clips of the cycles it does not move in (the mix's own steps kept)
     fast = design_feature_mapping(md.inputs, params)
-    steps, limits = md.inputs.X_anchor_step, md.inputs.dof_step_limits
+    inp = md.inputs
     for i in mapping.diagnostics:
+        span = inp.y_max[i] - inp.y_min[i]
+        still = [inp.X_anchor_step] + [c.steps for c in inp.cycles if np.ptp(c.Y[:, i]) <= 0.02 * span]
+        steps = np.concatenate(still)
         was = np.percentile(np.abs(steps @ mapping.A.getrow(i).toarray().ravel()), 99.9)
         now = np.percentile(np.abs(steps @ fast.A.getrow(i).toarray().ravel()), 99.9)
-        assert now <= max(0.3 * limits[i], was) * 1.01 + 1e-12, design.table.names[i]
+        assert now <= max(0.3 * inp.dof_step_limits[i], was) * 1.01 + 1e-12, design.table.names[i]

@@ -224,9 +224,13 @@ def build_mapping_inputs(design: DesignData, params: Parameters | None = None,
     X_clips = [performer_features(m, fspec, fps) for m in design.performer_range]
     X_anchor = np.concatenate(X_clips) if X_clips else None
     X_anchor_step = np.concatenate([np.diff(x, axis=0) for x in X_clips if x.shape[0] > 1]) if X_clips else None
+    clip_steps = []  # frame-to-frame steps of each paired clip's kept frames
     for _, Xf, _, _, keep in cyc_feats:  # the frames kept, as contiguous pieces
         edges = np.flatnonzero(np.diff(np.concatenate([[0], keep.astype(np.int8), [0]])))
-        X_clips += [Xf[a:b] for a, b in zip(edges[::2], edges[1::2], strict=True)]
+        pieces = [Xf[a:b] for a, b in zip(edges[::2], edges[1::2], strict=True)]
+        X_clips += pieces
+        clip_steps.append(np.concatenate([np.diff(x, axis=0) for x in pieces if x.shape[0] > 1]
+                                         or [np.zeros((0, fspec.n_features))]))
     X_range = np.concatenate(X_clips)
     X_accel = np.concatenate([np.diff(x, n=2, axis=0) for x in X_clips if x.shape[0] > 2] or [np.zeros((0, fspec.n_features))])
     X_step = np.concatenate([np.diff(x, axis=0) for x in X_clips if x.shape[0] > 1] or [np.zeros((0, fspec.n_features))])
@@ -263,12 +267,13 @@ def build_mapping_inputs(design: DesignData, params: Parameters | None = None,
         sc = phase_shift_scores(Xc, Yc[:, moving], own, agree)
         score[pair.name] = score.get(pair.name, 0.0) + sc
     class_shift = {name: int(np.argmax(sc)) for name, sc in score.items()}
-    for (pair, _, perf), (cyc, Xf, train, test, _), (Xc, Yc) in zip(design.cyclic, cyc_feats, folded, strict=True):
+    for (pair, _, perf), (cyc, Xf, train, test, _), (Xc, Yc), st in zip(design.cyclic, cyc_feats, folded, clip_steps,
+                                                                            strict=True):
         s = class_shift[pair.name]
         label = f"{pair.name}:{perf.name}"
         shifts[label] = s
         periods[label] = cyc.period_s
-        cycles.append(CyclePair(label, np.roll(Xc, -s, axis=0), Yc))
+        cycles.append(CyclePair(label, np.roll(Xc, -s, axis=0), Yc, st))
         if test is not None:
             held.append(CyclePair(label, np.roll(fold_cycles(cyc, Xf, K, test), -s, axis=0), Yc))
 

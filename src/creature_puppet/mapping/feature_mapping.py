@@ -46,11 +46,14 @@ class CyclePair:
     name : str
     X : ndarray of shape (K, n_features) — performer features at phases 0..(K-1)/K.
     Y : ndarray of shape (K, n_dofs) — character DOFs at the same phases.
+    steps : ndarray of shape (n_step, n_features) or None — frame-to-frame feature steps of the
+        performer clip's frames in the design (for the cycle correction's step bound).
     """
 
     name: str
     X: np.ndarray
     Y: np.ndarray
+    steps: np.ndarray | None = None
 
 
 @dataclass(frozen=True)
@@ -407,6 +410,16 @@ def solve_simplex_qp(F: np.ndarray, y: np.ndarray, w: np.ndarray, S: np.ndarray 
     return beta / beta.sum()
 
 
+def _still_steps(inputs: MappingInputs, i: int, span: float) -> np.ndarray | None:
+    """Frame-to-frame feature steps of the performer clips on which the hybrid drives DOF ``i``
+    from the pose mapping: the non-cyclic range clips, and the paired clips of the cycles in which
+    the DOF does not move (the graph plays the others); shape (n, n_features), or None."""
+    parts = [] if inputs.X_anchor_step is None else [inputs.X_anchor_step]
+    parts += [c.steps for c in inputs.cycles
+              if c.steps is not None and len(c.steps) and np.ptp(c.Y[:, i]) <= 0.02 * max(span, 1e-12)]
+    return np.concatenate(parts) if parts else None
+
+
 def _cycle_correction(inputs: MappingInputs, params: Parameters, i: int, cand: np.ndarray, e_hf: np.ndarray,
                       used: np.ndarray, slope: np.ndarray, intercept: float, x_mean: np.ndarray, sigma: np.ndarray,
                       steps: np.ndarray | None = None, bound: float = 0.0, pool: np.ndarray | None = None
@@ -419,9 +432,8 @@ def _cycle_correction(inputs: MappingInputs, params: Parameters, i: int, cand: n
     times the sample count) while their contribution is pulled to zero on the non-cyclic range
     data (``X_anchor``, weight ``params.cycle_anchor`` relative to the cycle samples). If the
     corrected row then steps faster than ``bound`` (DOF units) over ``steps`` (n_step,
-    n_features: frame-to-frame differences of the non-cyclic range clips, 99.9th percentile),
-    the correction is scaled down until it does not: the hybrid drives the DOFs from the mapping
-    in non-cyclic motion. The thesis's combination keeps the non-cyclic poses, the correction
+    n_features: frame-to-frame differences of the clips on which the hybrid maps this DOF, see
+    :func:`_still_steps`; 99.9th percentile), the correction is scaled down until it does not. The thesis's combination keeps the non-cyclic poses, the correction
     adds the cycles' own shape. Returns the columns, slopes and intercept of the corrected row.
     """
     Xc = np.vstack([c.X for c in inputs.cycles])
@@ -465,6 +477,17 @@ def _cycle_correction(inputs: MappingInputs, params: Parameters, i: int, cand: n
     return keys, np.array([merged[k] for k in keys.tolist()]), intercept + float(w[-1] - mu[top] / sd[top] @ w[:-1])
 
 
+def _locomotion_family(family: str, markers: tuple[str, ...]) -> bool:
+    """A base family the cycle correction's locomotion pool reads: a posture feature (not the
+    stage position, velocity or acceleration) that relates the marker to the legs and pelvis
+    only (``disp_l_hand`` of a foot would carry the arms back in)."""
+    if family in ("pos", "vel", "acc"):
+        return False
+    if family.startswith(("disp_", "dist_")):
+        return family.split("_", 1)[1] in markers
+    return True
+
+
 def locomotion_columns(feature_names, e_hf: np.ndarray, sigma: np.ndarray, x_mean: np.ndarray,
                        min_variation: float, markers: tuple[str, ...] = LOCOMOTION_MARKERS) -> np.ndarray:
     """Columns of the cycle correction's ``"locomotion"`` pool: the base (non-kernel) features of
@@ -474,6 +497,7 @@ def locomotion_columns(feature_names, e_hf: np.ndarray, sigma: np.ndarray, x_mea
     non-cyclic motions the hybrid maps."""
     return np.array([c for c, name in enumerate(feature_names)
                      if "(" not in name and name.split(".")[0] in markers and e_hf[c] <= 1.0
+                     and _locomotion_family(name.split(".")[1], markers)
                      and sigma[c] > min_variation * abs(x_mean[c])], dtype=np.int64)
 
 
@@ -600,7 +624,8 @@ def design_feature_mapping(inputs: MappingInputs, params: Parameters | None = No
             if inputs.dof_step_limits is not None and params.cycle_step_ratio > 0:
                 cbound = params.cycle_step_ratio * float(inputs.dof_step_limits[i])
             used, slope, intercept = _cycle_correction(inputs, params, i, cand, e_hf, used, slope, intercept,
-                                                       x_mean_all, sigma_all, inputs.X_anchor_step, cbound,
+                                                       x_mean_all, sigma_all,
+                                                       _still_steps(inputs, i, y_hi - y_lo), cbound,
                                                        loco_pool)
         rows.extend([i] * int(used.size))
         cols.extend(used.tolist())
