@@ -132,7 +132,7 @@ class Parameters:
     """cycle correction: on the performer clips where the hybrid drives a DOF from the mapping (the
     non-cyclic range clips, and the paired clips of the cycles the DOF does not move in), 99.9th
     percentile, the corrected DOF steps per frame at most this times its largest designed step;
-    a faster correction is scaled down (0: no bound)"""
+    a faster correction gets a stronger ridge (0: no bound)"""
     line_fit: str = "minmax"
     """each candidate's line: ``"minmax"`` through the min, max and mean points (the thesis) and
     the key poses, or ``"pairs"``: weighted least squares over every data pair of the QP (with its

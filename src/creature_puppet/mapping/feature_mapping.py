@@ -433,7 +433,9 @@ def _cycle_correction(inputs: MappingInputs, params: Parameters, i: int, cand: n
     data (``X_anchor``, weight ``params.cycle_anchor`` relative to the cycle samples). If the
     corrected row then steps faster than ``bound`` (DOF units) over ``steps`` (n_step,
     n_features: frame-to-frame differences of the clips on which the hybrid maps this DOF, see
-    :func:`_still_steps`; 99.9th percentile), the correction is scaled down until it does not. The thesis's combination keeps the non-cyclic poses, the correction
+    :func:`_still_steps`; 99.9th percentile; or than the combination alone, if that is faster),
+    the ridge is strengthened (bisection on its logarithm, up to 1e6 times) until it does not;
+    the intercept is never shrunk, and a correction still too fast is left out. The thesis's combination keeps the non-cyclic poses, the correction
     adds the cycles' own shape. Returns the columns, slopes and intercept of the corrected row.
     """
     Xc = np.vstack([c.X for c in inputs.cycles])
@@ -450,25 +452,40 @@ def _cycle_correction(inputs: MappingInputs, params: Parameters, i: int, cand: n
     top = np.argsort(-corr)[: params.cycle_features]
     cols, Zt = pool[top], np.hstack([Z[:, top], np.ones((Z.shape[0], 1))])
     n = Zt.shape[0]
-    reg = params.cycle_ridge * n * np.eye(top.size + 1)
-    reg[-1, -1] = 1e-9 * n
-    G = Zt.T @ Zt + reg
+    eye = np.eye(top.size + 1)
+    eye[-1, -1] = 0.0  # the intercept is not shrunk
+    G = Zt.T @ Zt + 1e-9 * n * np.eye(top.size + 1)
     rhs = Zt.T @ r
     anchor = inputs.X_anchor
     if anchor is not None and len(anchor) and params.cycle_anchor > 0:
         Za = np.hstack([(anchor[:, cols] - mu[top]) / sd[top], np.ones((anchor.shape[0], 1))])
         G += params.cycle_anchor * n / Za.shape[0] * (Za.T @ Za)
-    w = np.linalg.solve(G, rhs)
+
+    def solve(ridge: float) -> np.ndarray:
+        return np.linalg.solve(G + ridge * n * eye, rhs)
+
+    w = solve(params.cycle_ridge)
     if steps is not None and len(steps) > 0 and bound > 0:
         s0 = steps[:, used] @ slope  # the combination's own steps
-        add_steps = (steps[:, cols] / sd[top]) @ w[:-1]
-        if np.percentile(np.abs(s0 + add_steps), 99.9) > bound:
-            lo, hi = 0.0, 1.0
-            for _ in range(20):  # bisection: the largest share of the correction within the bound
-                mid = 0.5 * (lo + hi)
-                lo, hi = (mid, hi) if np.percentile(np.abs(s0 + mid * add_steps), 99.9) <= bound else (lo, mid)
-            w[:-1] *= lo
-            w[-1] = float(np.mean(r - Zt[:, :-1] @ w[:-1]))
+        Ds = steps[:, cols] / sd[top]
+        # a combination already faster than the bound keeps its own speed as the bound
+        limit = max(bound, float(np.percentile(np.abs(s0), 99.9)))
+
+        def fast(v: np.ndarray) -> bool:
+            return bool(np.percentile(np.abs(s0 + Ds @ v[:-1]), 99.9) > limit)
+
+        if fast(w):
+            # regularisation path: the weakest ridge (up to 1e6 times stronger) within the bound
+            lo, hi = 0.0, 6.0
+            if fast(solve(params.cycle_ridge * 10 ** hi)):
+                w = solve(params.cycle_ridge * 10 ** hi)
+                w[:-1] = 0.0
+                w[-1] = float(np.mean(r))
+            else:
+                for _ in range(16):
+                    mid = 0.5 * (lo + hi)
+                    lo, hi = (mid, hi) if fast(solve(params.cycle_ridge * 10 ** mid)) else (lo, mid)
+                w = solve(params.cycle_ridge * 10 ** hi)
     add = w[:-1] / sd[top]
     merged = dict(zip(used.tolist(), slope.tolist(), strict=True))
     for c, v in zip(cols.tolist(), add.tolist(), strict=True):
