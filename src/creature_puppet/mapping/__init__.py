@@ -1,8 +1,9 @@
 """Pose mapping (pipeline stage 2, SPEC section 1): performer features -> character DOFs.
 
 What lives here
-    :mod:`.feature_mapping` (the feature mapping and its QP, :class:`PoseMapping`), :mod:`.svr`
-    (the SVR mapping), :mod:`.design` (pairing the cyclic clips), :mod:`.tags` (DOF tag
+    :mod:`.feature_mapping` (the feature mapping and its QP, :class:`PoseMapping`),
+    :mod:`.cycle_correction` (its optional fit to the paired cycles), :mod:`.svr` (the SVR
+    mapping), :mod:`.design` (pairing the cyclic clips, their phase alignment), :mod:`.tags` (DOF tag
     suggestions from body parts), :mod:`.tag_agreement` (suggestions against hand-written tags),
     :mod:`.explain` (the mapping as a table), :mod:`.protocol` (the interface both
     pose mappings share: ``columns_read``, ``predict``, ``predict_columns``).

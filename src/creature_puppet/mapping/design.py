@@ -252,7 +252,7 @@ def build_mapping_inputs(design: DesignData, params: Parameters | None = None,
     base = np.array([("(" not in n) and (".root_pos." in n or ".disp_parent." in n) for n in fspec.names])
     dof_dirs = dof_directions(sk, table)
     folded = []
-    for (pair, char_motion, perf), (cyc, Xf, train, test, _) in zip(design.cyclic, cyc_feats, strict=True):
+    for (pair, char_motion, _), (cyc, Xf, train, _, _) in zip(design.cyclic, cyc_feats, strict=True):
         Yc, cperiods[pair.name] = character_cycle(design, pair, char_motion, K)
         folded.append((fold_cycles(cyc, Xf, K, train), Yc))
     # one shift per cyclic motion: every clip of it has phase 0 at the performer's left heel
@@ -267,7 +267,7 @@ def build_mapping_inputs(design: DesignData, params: Parameters | None = None,
         sc = phase_shift_scores(Xc, Yc[:, moving], own, agree)
         score[pair.name] = score.get(pair.name, 0.0) + sc
     class_shift = {name: int(np.argmax(sc)) for name, sc in score.items()}
-    for (pair, _, perf), (cyc, Xf, train, test, _), (Xc, Yc), st in zip(design.cyclic, cyc_feats, folded, clip_steps,
+    for (pair, _, perf), (cyc, Xf, _, test, _), (Xc, Yc), st in zip(design.cyclic, cyc_feats, folded, clip_steps,
                                                                             strict=True):
         s = class_shift[pair.name]
         label = f"{pair.name}:{perf.name}"
