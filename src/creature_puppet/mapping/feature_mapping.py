@@ -18,6 +18,8 @@ Beyond the thesis (SPEC section 5):
   weighted ``w_hf``; and the QP adds ``alpha_smooth`` times the output's mean squared
   frame-to-frame acceleration (range units) times the summed pair weights, so the combination
   is as smooth as the performer's motion rather than clipped by the runtime's step limiter.
+- **cycle correction** (optional, ``cycle_features`` > 0): :mod:`.cycle_correction` adds to each
+  row a ridge fit of its residual on the paired cycles.
 """
 
 from __future__ import annotations
@@ -30,6 +32,7 @@ import quadprog
 import scipy.sparse as sp
 
 from ..config import Parameters
+from .cycle_correction import cycle_correction, locomotion_columns, still_steps
 
 
 @dataclass(frozen=True)
@@ -41,11 +44,14 @@ class CyclePair:
     name : str
     X : ndarray of shape (K, n_features) — performer features at phases 0..(K-1)/K.
     Y : ndarray of shape (K, n_dofs) — character DOFs at the same phases.
+    steps : ndarray of shape (n_step, n_features) or None — frame-to-frame feature steps of the
+        performer clip's frames in the design (for the cycle correction's step bound).
     """
 
     name: str
     X: np.ndarray
     Y: np.ndarray
+    steps: np.ndarray | None = None
 
 
 @dataclass(frozen=True)
@@ -101,6 +107,7 @@ class MappingInputs:
     X_step: np.ndarray | None = None
     dof_step_limits: np.ndarray | None = None
     X_anchor: np.ndarray | None = None
+    X_anchor_step: np.ndarray | None = None
 
 
 @dataclass(frozen=True)
@@ -401,48 +408,6 @@ def solve_simplex_qp(F: np.ndarray, y: np.ndarray, w: np.ndarray, S: np.ndarray 
     return beta / beta.sum()
 
 
-def _cycle_correction(inputs: MappingInputs, params: Parameters, i: int, cand: np.ndarray, e_hf: np.ndarray,
-                      used: np.ndarray, slope: np.ndarray, intercept: float, x_mean: np.ndarray, sigma: np.ndarray
-                      ) -> tuple[np.ndarray, np.ndarray, float]:
-    """Add to DOF ``i``'s combination a ridge regression of its residual on the paired cycles.
-
-    The ``params.cycle_features`` smooth candidates (E_HF <= 1) most correlated with the residual
-    over the pooled cycle samples, standardised by the performer's range data, fit that residual
-    (ridge ``params.cycle_ridge`` times the sample count) while their contribution is pulled to
-    zero on the non-cyclic range data (``X_anchor``, weight ``params.cycle_anchor`` relative to
-    the cycle samples): the thesis's combination keeps the non-cyclic poses, the correction adds
-    the cycles' own shape. Returns the columns, slopes and intercept of the corrected row.
-    """
-    Xc = np.vstack([c.X for c in inputs.cycles])
-    yc = np.concatenate([c.Y[:, i] for c in inputs.cycles])
-    r = yc - (Xc[:, used] @ slope + intercept)
-    pool = cand[e_hf <= 1.0]
-    if pool.size == 0 or not np.any(np.abs(r) > 1e-12):
-        return used, slope, intercept
-    mu, sd = x_mean[pool], np.maximum(sigma[pool], 1e-12)
-    Z = (Xc[:, pool] - mu) / sd
-    zc = Z - Z.mean(axis=0)
-    rc = r - r.mean()
-    corr = np.abs(zc.T @ rc) / np.maximum(np.linalg.norm(zc, axis=0) * np.linalg.norm(rc), 1e-12)
-    top = np.argsort(-corr)[: params.cycle_features]
-    cols, Zt = pool[top], np.hstack([Z[:, top], np.ones((Z.shape[0], 1))])
-    n = Zt.shape[0]
-    reg = params.cycle_ridge * n * np.eye(top.size + 1)
-    reg[-1, -1] = 1e-9 * n
-    G = Zt.T @ Zt + reg
-    anchor = inputs.X_anchor
-    if anchor is not None and len(anchor) and params.cycle_anchor > 0:
-        Za = np.hstack([(anchor[:, cols] - mu[top]) / sd[top], np.ones((anchor.shape[0], 1))])
-        G += params.cycle_anchor * n / Za.shape[0] * (Za.T @ Za)
-    w = np.linalg.solve(G, Zt.T @ r)
-    add = w[:-1] / sd[top]
-    merged = dict(zip(used.tolist(), slope.tolist(), strict=True))
-    for c, v in zip(cols.tolist(), add.tolist(), strict=True):
-        merged[c] = merged.get(c, 0.0) + v
-    keys = np.array(sorted(merged), dtype=np.int64)
-    return keys, np.array([merged[k] for k in keys.tolist()]), intercept + float(w[-1] - mu[top] / sd[top] @ w[:-1])
-
-
 def design_feature_mapping(inputs: MappingInputs, params: Parameters | None = None) -> PoseMapping:
     """Score candidates, keep the best, solve the QP for each active DOF, assemble ``A`` and ``b``.
 
@@ -470,6 +435,10 @@ def design_feature_mapping(inputs: MappingInputs, params: Parameters | None = No
     acc = None if inputs.X_accel is None or len(inputs.X_accel) == 0 else np.asarray(inputs.X_accel, float)
     e_hf_all = error_hf(acc, sigma_all)
     steps = None if inputs.X_step is None or len(inputs.X_step) == 0 else np.asarray(inputs.X_step, float)
+    loco_pool = None
+    if params.cycle_pool == "locomotion":
+        loco_pool = locomotion_columns(inputs.feature_names, e_hf_all, sigma_all, x_mean_all,
+                                       params.min_feature_variation)
     rows, cols, vals = [], [], []
     b_out = np.array(inputs.y_mean, dtype=float)
     diags: dict[int, DofDiagnostics] = {}
@@ -557,9 +526,14 @@ def design_feature_mapping(inputs: MappingInputs, params: Parameters | None = No
                 intercept += (1.0 - gain) * centre
                 slope = slope * gain
         used = kc[nz]
-        if moving and params.cycle_features > 0:
-            used, slope, intercept = _cycle_correction(inputs, params, i, cand, e_hf, used, slope, intercept,
-                                                       x_mean_all, sigma_all)
+        if inputs.cycles and params.cycle_features > 0 and (moving or params.cycle_pool == "locomotion"):
+            cbound = 0.0
+            if inputs.dof_step_limits is not None and params.cycle_step_ratio > 0:
+                cbound = params.cycle_step_ratio * float(inputs.dof_step_limits[i])
+            used, slope, intercept = cycle_correction(inputs, params, i, cand, e_hf, used, slope, intercept,
+                                                       x_mean_all, sigma_all,
+                                                       still_steps(inputs, i, y_hi - y_lo), cbound,
+                                                       loco_pool)
         rows.extend([i] * int(used.size))
         cols.extend(used.tolist())
         vals.extend(slope.tolist())
