@@ -33,7 +33,7 @@ def test_mapping_beats_the_mean_pose_on_the_paired_cycles(fox):
     for c in md.inputs.cycles:
         err_map = np.sqrt(np.mean(((mapping.predict(c.X) - c.Y)[:, act] / span) ** 2))
         err_mean = np.sqrt(np.mean(((md.inputs.y_mean - c.Y)[:, act] / span) ** 2))
-        assert err_map < err_mean, c.name  # measured: walk 0.174 vs 0.188, runs 0.145 and 0.138 vs 0.249
+        assert err_map < err_mean, c.name  # measured (in sample): walk 0.181 vs 0.188, runs 0.215 vs 0.248
 
 
 def test_outputs_stay_in_range_on_every_performer_clip(fox, data_root):
