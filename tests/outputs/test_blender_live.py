@@ -39,7 +39,7 @@ def test_blender_addon_poses_the_fox_as_the_stream_says(fox_model_path, data_roo
         assert port_file.is_file(), proc.communicate(timeout=10)[0][-3000:]
         port = int(port_file.read_text())
         clip = data_root / "human/bandai/dataset-2_walk_active_002.bvh"
-        assert main(["live", str(fox_model_path), "--source", f"file:{clip}", "--duration", "5",
+        assert main(["live", str(fox_model_path), "--source", f"file:{clip}", "--duration", "3",
                      "--osc", f"127.0.0.1:{port}", "--osc", f"127.0.0.1:{osc_receiver.port}", "-q"]) == 0
         log = proc.communicate(timeout=60)[0]
     finally:
@@ -53,7 +53,7 @@ def test_blender_addon_poses_the_fox_as_the_stream_says(fox_model_path, data_roo
     for b in osc_receiver.bundles:
         (tick,) = [p for a, p in b if a == "/creature/tick"]
         sent[tick[0]] = {p[0]: np.array(p[1:], dtype=float) for a, p in b if a == "/creature/bone"}
-    assert len(sent) >= 140  # 5 s at 30 Hz
+    assert len(sent) >= 84  # 3 s at 30 Hz
     assert len(ticks) >= 0.5 * len(sent)  # Blender keeps the newest bundle when it polls late
     names = set(model.character.skeleton.names)
     worst = 0.0

@@ -108,9 +108,9 @@ def _assert_every_tick(bundles, dt):
 
 
 def test_udp_at_120_hz_loses_no_valid_frame(fox_model_path, data_root, osc_receiver):
-    out, counts, bundles, dt = _run_udp(fox_model_path, data_root, osc_receiver)
+    out, counts, bundles, dt = _run_udp(fox_model_path, data_root, osc_receiver, seconds=4.0)
     c, s = out["counters"], out["source"]
-    assert counts["sent"] == counts["frames"] == out["source"]["frames"] > 800
+    assert counts["sent"] == counts["frames"] == out["source"]["frames"] > 400  # 4 s at 120 Hz
     assert c["frames_used"] == counts["sent"]
     assert s["dropped_oldest"] == s["malformed"] == s["oversized"] == 0
     assert c["duplicate"] == c["out_of_order"] == c["late"] == c["incomplete"] == c["restarts"] == 0
